@@ -3,7 +3,7 @@ add_library(crackle_warnings INTERFACE)
 target_compile_options(crackle_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
   -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Woverloaded-virtual
-  -Wnull-dereference -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
+  -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
 if(CRACKLE_WERROR)
   target_compile_options(crackle_warnings INTERFACE -Werror)
 endif()

@@ -5,9 +5,12 @@
 namespace crackle::geometry {
 
 double signed_area(std::span<const Vec2> poly) {
+  // Relative to the first vertex: the round-off then scales with the polygon's size, not
+  // with its distance from the origin.
   const std::size_t n = poly.size();
+  if (n < 3) return 0.0;
   double a = 0.0;
-  for (std::size_t k = 0; k < n; ++k) a += cross(poly[k], poly[(k + 1) % n]);
+  for (std::size_t k = 1; k + 1 < n; ++k) a += cross(poly[k] - poly[0], poly[k + 1] - poly[0]);
   return 0.5 * a;
 }
 

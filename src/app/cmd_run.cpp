@@ -1,0 +1,159 @@
+// crackle run SCENE -o DIR: simulate until the weak line has broken through, writing the
+// event log, the loading curve, the energy balance, a summary, and (if asked) VTU frames,
+// rendered frames and a movie.
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "analysis/events_io.hpp"
+#include "analysis/force_peak.hpp"
+#include "app/commands.hpp"
+#include "app/progress.hpp"
+#include "app/summary.hpp"
+#include "io/output_dir.hpp"
+#include "io/vtk_paraview.hpp"
+#include "io/vtk_series.hpp"
+#include "model/build.hpp"
+#include "physics/world.hpp"
+#include "scene/scene.hpp"
+
+namespace crackle::app {
+namespace {
+
+void write_energy_csv(const std::filesystem::path& path, const std::vector<physics::EnergyReport>& rows) {
+  std::ofstream out(path);
+  out << "t,kinetic,beam_elastic,contact_elastic,plate_work,dissipated,released,residual\n";
+  for (const auto& e : rows)
+    out << fmt::format("{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.6g}\n", e.t,
+                       e.kinetic, e.beam_elastic, e.contact_elastic, e.plate_work, e.dissipated,
+                       e.released, e.residual());
+  if (!out) throw std::runtime_error(path.string() + ": write failed");
+}
+
+/// Steps between evenly spread frames over the expected run, from t_max or max_steps.
+std::uint64_t spread_every(std::int64_t frames, const scene::SceneDef& def, double dt) {
+  double steps = static_cast<double>(def.run.max_steps);
+  if (def.run.t_max > 0) steps = std::min(steps, def.run.t_max / dt);
+  return static_cast<std::uint64_t>(std::max(1.0, steps / static_cast<double>(std::max<std::int64_t>(frames, 1))));
+}
+
+}  // namespace
+
+int cmd_run(const CommonOptions& opt) {
+  const scene::SceneDef def = scene::load_scene(opt.scene, opt.set);
+  const model::Specimen sp = model::build_specimen(def);
+  physics::World world(sp, def);  // refuses an unstable Δt before any output exists
+  io::OutputDir out(opt.out);
+  io::write_text_atomic(out.path() / "scene.toml", scene::to_toml(def));
+  if (!opt.quiet)
+    std::fprintf(stderr, "crackle run: %zu grains, %zu beams, N = %zu; Δt = %.4g τ (limit %.4g); phases:",
+                 sp.grains.size(), sp.beams.size(), sp.breakable.size(), world.dt(),
+                 world.time_step_info().dt_crit);
+  if (!opt.quiet) {
+    for (const auto& n : world.phase_names()) std::fprintf(stderr, " %s", n.c_str());
+    std::fprintf(stderr, "\n");
+  }
+
+  std::unique_ptr<io::VtuSeries> vtu;
+  std::uint64_t vtu_every = 0;
+  if (def.output.vtu_every > 0 || def.output.vtu_frames > 0) {
+    vtu = std::make_unique<io::VtuSeries>(out.path(), sp);
+    vtu_every = def.output.vtu_every > 0 ? static_cast<std::uint64_t>(def.output.vtu_every)
+                                         : spread_every(def.output.vtu_frames, def, world.dt());
+    io::write_paraview_script(out.path(), {def.render.strain_range});
+  }
+
+  std::vector<model::ForceSample> force;
+  std::vector<physics::EnergyReport> energy;
+  const auto force_every = static_cast<std::uint64_t>(def.output.force_every);
+  const auto energy_every = static_cast<std::uint64_t>(def.output.energy_every);
+  Progress progress(opt.quiet);
+  force.push_back(world.force_sample());
+  energy.push_back(world.energy());
+  if (vtu) vtu->write(world.snapshot(force));
+  const double t_limit = def.run.t_max > 0 ? def.run.t_max : static_cast<double>(def.run.max_steps) * world.dt();
+
+  while (!world.finished()) {
+    world.step();
+    const std::uint64_t s = world.step_count();
+    const bool last = world.finished();
+    if (s % force_every == 0 || last) force.push_back(world.force_sample());
+    if (s % energy_every == 0 || last) energy.push_back(world.energy());
+    if (vtu && (s % vtu_every == 0 || last)) vtu->write(world.snapshot(force));
+    if ((s & 255) == 0) {
+      const double frac_t = world.time() / t_limit;
+      const double frac_b = static_cast<double>(world.broken_count()) / static_cast<double>(std::max<std::size_t>(1, world.breakable_count()));
+      const double rate = static_cast<double>(s) * static_cast<double>(sp.grains.size()) / std::max(progress.elapsed(), 1e-9);
+      progress.update(std::max(frac_t, frac_b), 1.0,
+                      fmt::format("step {} t={:.4g} broken {}/{} F={:.4g} | {:.3g} grain-steps/s", s, world.time(),
+                                  world.broken_count(), world.breakable_count(),
+                                  force.back().f_elastic + force.back().f_damping, rate));
+    }
+  }
+  progress.finish();
+  const double wall = progress.elapsed();
+
+  analysis::write_events_csv((out.path() / "events.csv").string(), world.events());
+  analysis::write_force_csv((out.path() / "force.csv").string(), force);
+  write_energy_csv(out.path() / "energy.csv", energy);
+
+  nlohmann::json j;
+  j["scene"] = def.run.name;
+  j["specimen"] = specimen_summary(sp);
+  j["stop_reason"] = world.reason();
+  j["steps"] = world.step_count();
+  j["dt"] = world.dt();
+  const auto& ts = world.time_step_info();
+  j["dt_limit"] = ts.dt_crit;
+  j["omega_max_bound"] = ts.omega_max;
+  j["integrator"] = def.integrator.scheme;
+  j["t_end"] = world.time();
+  j["t_tot"] = world.events().empty() ? 0.0 : world.events().back().t;
+  j["broken"] = world.broken_count();
+  j["multi_break_steps"] = world.multi_break_steps();
+  if (force.size() > 2) {
+    const auto peak = analysis::force_peak(force, static_cast<std::size_t>(def.analysis.smooth_window));
+    j["peak_force"] = peak.force;
+    j["peak_force_raw"] = peak.force_raw;
+    j["peak_time"] = peak.t;
+    j["peak_deflection"] = peak.deflection;
+    j["smooth_window"] = peak.window;
+    j["damage_at_peak"] = analysis::damage_at(world.events(), peak.t, world.breakable_count());
+  }
+  const auto e = world.energy();
+  j["energy"] = {{"kinetic", e.kinetic}, {"beam_elastic", e.beam_elastic}, {"contact_elastic", e.contact_elastic},
+                 {"plate_work", e.plate_work}, {"dissipated", e.dissipated}, {"released", e.released},
+                 {"residual", e.residual()},
+                 {"relative_residual", e.plate_work > 0 ? e.residual() / e.plate_work : 0.0}};
+  const auto& cs = world.contact_stats();
+  j["contacts"] = {{"evaluated", cs.evaluated}, {"multi_crossing", cs.multi_crossing}, {"no_chord", cs.no_chord},
+                   {"rebuilds", cs.rebuilds}, {"max_plate_overlap", cs.max_plate_overlap},
+                   {"max_plate_overlap_over_mean_area", cs.max_plate_overlap / sp.mean_grain_area()},
+                   {"max_pair_overlap", cs.max_pair_overlap}};
+  j["wall_time_s"] = wall;
+  j["grain_steps_per_s"] = static_cast<double>(world.step_count()) * static_cast<double>(sp.grains.size()) / wall;
+  nlohmann::json phases = nlohmann::json::object();
+  for (const auto& p : world.phase_times()) phases[p.name] = p.seconds;
+  j["phase_seconds"] = phases;
+  j["effects"] = world.phase_names();
+  if (vtu) j["vtu_frames"] = vtu->frames();
+  io::write_text_atomic(out.path() / "summary.json", j.dump(2) + "\n");
+
+  const bool ok = world.reason().rfind("non-finite", 0) != 0;
+  if (!ok) {
+    std::fprintf(stderr, "crackle run: error: %s\n", world.reason().c_str());
+    return 1;  // the partial folder is removed: no output is presented as whole
+  }
+  out.commit();
+  if (!opt.quiet)
+    std::printf("crackle run: %s after %llu steps (t = %.5g τ, %.1f s wall); %zu/%zu beams broken\n"
+                "  outputs in %s/ (scene.toml, events.csv, force.csv, energy.csv, summary.json%s)\n",
+                world.reason().c_str(), static_cast<unsigned long long>(world.step_count()), world.time(), wall,
+                world.broken_count(), world.breakable_count(), out.final_path().c_str(),
+                vtu ? ", *.pvd, vtu/" : "");
+  return 0;
+}
+
+}  // namespace crackle::app

@@ -1,0 +1,42 @@
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "app/commands.hpp"
+#include "app/summary.hpp"
+#include "io/output_dir.hpp"
+#include "io/vtk_specimen.hpp"
+#include "model/build.hpp"
+#include "scene/scene.hpp"
+
+namespace crackle::app {
+
+int cmd_scene(const CommonOptions& opt, bool keys_markdown) {
+  if (keys_markdown) {
+    std::fputs(scene::keys_markdown().c_str(), stdout);
+    return 0;
+  }
+  if (opt.scene.empty()) throw scene::SceneError("scene: a scene file is required");
+  std::fputs(scene::to_toml(scene::load_scene(opt.scene, opt.set)).c_str(), stdout);
+  return 0;
+}
+
+int cmd_specimen(const CommonOptions& opt) {
+  const scene::SceneDef def = scene::load_scene(opt.scene, opt.set);  // bad input: before any output
+  const model::Specimen sp = model::build_specimen(def);
+  io::OutputDir out(opt.out);
+  io::write_text_atomic(out.path() / "scene.toml", scene::to_toml(def));
+  io::write_specimen_vtu(sp, out.path());
+  nlohmann::json j = specimen_summary(sp);
+  j["scene"] = def.run.name;
+  io::write_text_atomic(out.path() / "summary.json", j.dump(2) + "\n");
+  out.commit();
+  if (!opt.quiet)
+    std::printf("crackle specimen: %zu grains, %zu beams, N = %zu breakable beams on the weak line\n"
+                "  outputs in %s/ (scene.toml, summary.json, grains.vtu, beams.vtu, plates.vtu)\n",
+                sp.grains.size(), sp.beams.size(), sp.breakable.size(), out.final_path().c_str());
+  return 0;
+}
+
+}  // namespace crackle::app

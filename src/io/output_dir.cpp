@@ -1,0 +1,51 @@
+#include "io/output_dir.hpp"
+
+#include <fmt/format.h>
+
+#include <fstream>
+#include <stdexcept>
+
+namespace crackle::io {
+namespace fs = std::filesystem;
+
+OutputDir::OutputDir(fs::path final_dir) : final_(std::move(final_dir)) {
+  if (final_.empty()) throw std::runtime_error("output: empty output folder name");
+  if (final_.filename().empty()) final_ = final_.parent_path();
+  if (fs::exists(final_) && (!fs::is_directory(final_) ||
+                             (!fs::is_empty(final_) && !fs::exists(final_ / "scene.toml"))))
+    throw std::runtime_error(fmt::format(
+        "{}: exists and is not a crackle output folder (no scene.toml); refusing to replace it",
+        final_.string()));
+  partial_ = final_;
+  partial_ += ".partial";
+  fs::remove_all(partial_);
+  fs::create_directories(partial_);
+}
+
+OutputDir::~OutputDir() {
+  if (!committed_) {
+    std::error_code ec;
+    fs::remove_all(partial_, ec);
+  }
+}
+
+void OutputDir::commit() {
+  if (fs::exists(final_)) fs::remove_all(final_);
+  fs::rename(partial_, final_);
+  committed_ = true;
+}
+
+void write_text_atomic(const fs::path& path, const std::string& text) {
+  fs::path tmp = path;
+  tmp += ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error(fmt::format("{}: cannot write", tmp.string()));
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error(fmt::format("{}: write failed", tmp.string()));
+  }
+  fs::rename(tmp, path);
+}
+
+}  // namespace crackle::io

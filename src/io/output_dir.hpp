@@ -1,0 +1,32 @@
+// A run's output folder is built under a temporary name and renamed when complete, so that a
+// folder with the final name is never half-written.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+namespace crackle::io {
+
+class OutputDir {
+ public:
+  /// Prepares `final_dir.partial/` (removing a stale one). Throws if `final_dir` exists and
+  /// is not a crackle output folder (no scene.toml in it), so user files are never deleted.
+  explicit OutputDir(std::filesystem::path final_dir);
+  ~OutputDir();  ///< removes the partial folder unless commit() succeeded
+  OutputDir(const OutputDir&) = delete;
+  OutputDir& operator=(const OutputDir&) = delete;
+
+  [[nodiscard]] const std::filesystem::path& path() const { return partial_; }
+  [[nodiscard]] const std::filesystem::path& final_path() const { return final_; }
+  /// Replace any previous output folder with the completed one.
+  void commit();
+
+ private:
+  std::filesystem::path final_, partial_;
+  bool committed_ = false;
+};
+
+/// Write text to `path` atomically (temporary file, then rename).
+void write_text_atomic(const std::filesystem::path& path, const std::string& text);
+
+}  // namespace crackle::io

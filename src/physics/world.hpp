@@ -1,0 +1,196 @@
+// The World: polygons joined by beams, overlap contacts, three kinematic plates, one time
+// integrator, and the breaking rule — assembled from only the effects a scene names.
+// The step is a short list of named, timed phases (style.md §2). The World does no I/O.
+#pragma once
+
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "geometry/convex.hpp"
+#include "model/events.hpp"
+#include "model/snapshot.hpp"
+#include "model/specimen.hpp"
+#include "physics/beam_law.hpp"
+#include "physics/contact_law.hpp"
+#include "physics/integrator.hpp"
+#include "scene/scene.hpp"
+
+namespace crackle::physics {
+
+/// Energy bookkeeping (model units). Balance: kinetic + beam + contact + dissipated + released
+/// = plate_work; residual() is what is left over (integration error).
+struct EnergyReport {
+  double t = 0.0;
+  double kinetic = 0.0;
+  double beam_elastic = 0.0;      ///< Σ U_b of intact beams
+  double contact_elastic = 0.0;   ///< ∫ -F_el v_n dt over grain and plate contacts
+  double plate_work = 0.0;        ///< ∫ F · v_plate dt, work done by the plates
+  double dissipated = 0.0;        ///< ∫ power of beam, contact, friction and global damping
+  double released = 0.0;          ///< Σ U_b of beams at the moment they broke
+  [[nodiscard]] double residual() const {
+    return plate_work - (kinetic + beam_elastic + contact_elastic + dissipated + released);
+  }
+};
+
+struct PhaseTime {
+  std::string name;
+  double seconds = 0.0;
+};
+
+/// Diagnostic counters of the contact geometry (model-brief §11 item 23).
+struct ContactStats {
+  std::uint64_t evaluated = 0;      ///< overlap polygons computed
+  std::uint64_t multi_crossing = 0; ///< more than two boundary crossings
+  std::uint64_t no_chord = 0;       ///< fewer than two (nested / degenerate): centre-line normal
+  std::uint64_t rebuilds = 0;       ///< neighbour-list rebuilds
+  double max_plate_overlap = 0.0;   ///< largest plate–grain overlap area seen [l_p²]
+  double max_pair_overlap = 0.0;    ///< largest grain–grain overlap area seen [l_p²]
+};
+
+/// Stability estimate of the time step.
+struct TimeStepInfo {
+  double omega_max = 0.0;  ///< Gershgorin bound of the largest angular frequency [1/τ]
+  double zeta = 0.0;       ///< damping ratio of the mode that sets the limit
+  double h_crit = 0.0;     ///< scheme's stability limit of ω Δt at damping ratio zeta
+  double dt_crit = 0.0;    ///< estimated limit of Δt [τ]
+  double dt = 0.0;         ///< the step in use
+};
+
+/// Estimate of the stability limit for a specimen and scene (no World needed).
+TimeStepInfo estimate_time_step(const model::Specimen& sp, const scene::SceneDef& def);
+
+class World {
+ public:
+  /// Throws scene::SceneError when integrator.dt exceeds the stability limit and
+  /// integrator.allow_unstable is false.
+  World(const model::Specimen& sp, const scene::SceneDef& def);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  void step();
+  /// True when the run should stop (all weak-line beams broken, t_max, max_steps, or a
+  /// non-finite state); reason() says which.
+  [[nodiscard]] bool finished() const { return !stop_reason_.empty(); }
+  [[nodiscard]] const std::string& reason() const { return stop_reason_; }
+
+  [[nodiscard]] std::uint64_t step_count() const { return step_; }
+  [[nodiscard]] double time() const { return t_; }
+  [[nodiscard]] double dt() const { return ts_.dt; }
+  [[nodiscard]] const TimeStepInfo& time_step_info() const { return ts_; }
+  [[nodiscard]] double deflection() const { return plate_disp_; }
+  [[nodiscard]] const std::vector<model::BreakEvent>& events() const { return events_; }
+  [[nodiscard]] std::size_t broken_count() const { return n_broken_; }
+  [[nodiscard]] std::size_t breakable_count() const { return breakable_rank_.size(); }
+  [[nodiscard]] std::uint64_t multi_break_steps() const { return multi_break_steps_; }
+  [[nodiscard]] model::ForceSample force_sample() const;
+  [[nodiscard]] EnergyReport energy() const;
+  [[nodiscard]] model::Snapshot snapshot(const std::vector<model::ForceSample>& history) const;
+  [[nodiscard]] std::vector<PhaseTime> phase_times() const;
+  [[nodiscard]] const ContactStats& contact_stats() const { return stats_; }
+  [[nodiscard]] std::size_t grain_count() const { return n_; }
+  /// Positions (x, y, φ per grain) and velocities, flat.
+  [[nodiscard]] const std::vector<double>& positions() const { return pos_; }
+  [[nodiscard]] const std::vector<double>& velocities() const { return vel_; }
+  /// Names of the phases the scene assembled, in step order.
+  [[nodiscard]] std::vector<std::string> phase_names() const;
+  /// Crack tip: lowest intact weak-line rank (breakable_count() when all are broken).
+  [[nodiscard]] std::size_t tip_rank() const { return tip_rank_; }
+
+  /// For tests: set the state of grain g (position, angle, velocity, angular velocity).
+  void set_grain_state(std::size_t g, const Vec2& x, double phi, const Vec2& v, double omega);
+
+ private:
+  struct Phase {
+    std::string name;
+    void (World::*run)();
+    double seconds = 0.0;
+  };
+  // phases
+  void phase_predict();
+  void phase_move_plates();
+  void phase_vertices();
+  void phase_neighbors();
+  template <bool KV> void phase_beams();
+  template <bool Damping, bool Friction> void phase_contacts();
+  template <bool Damping, bool Friction> void phase_plates();
+  void phase_global_damping();
+  void phase_correct();
+  void phase_breaking();
+
+  void rebuild_neighbors();
+  void update_tip();
+  [[nodiscard]] BeamResult beam_state(std::size_t b) const;
+
+  const model::Specimen& sp_;
+  scene::SceneDef def_;
+  std::size_t n_ = 0;
+  TimeStepInfo ts_;
+  std::unique_ptr<Integrator> integ_;
+  std::vector<Phase> phases_;
+
+  // grain state, 3 dof per grain (x, y, φ)
+  std::vector<double> pos_, vel_, force_, acc_, inv_mass_;
+  std::vector<double> mass_, inertia_, radius_;
+  std::vector<Vec2> verts_;  // world-frame vertices, Specimen offsets
+
+  // beams (hot)
+  std::vector<std::uint32_t> bi_, bj_;
+  std::vector<BeamRest> rest_;
+  std::vector<std::uint32_t> intact_;      // intact beam ids, ascending
+  std::vector<std::uint8_t> broken_;
+  std::vector<std::int64_t> break_step_;
+  std::vector<BeamResult> beam_out_;       // per intact-list slot
+  std::vector<double> beam_power_;         // Kelvin–Voigt dissipation per slot
+  std::vector<std::int32_t> breakable_rank_of_;  // beam id -> rank or -1
+  std::vector<std::uint32_t> breakable_rank_;    // rank -> beam id
+  std::vector<std::uint8_t> rank_broken_;
+  double eta_ = 0.0;
+
+  // contacts
+  struct Pair {
+    std::uint32_t i, j;
+  };
+  std::vector<Pair> pairs_;
+  struct PairOut {
+    ContactForce f;
+    double p_elastic = 0.0, p_damp = 0.0;  // powers: elastic (into the spring), dissipated
+    double area = 0.0;
+    bool valid = false;
+    int crossings = 2;
+  };
+  std::vector<PairOut> pair_out_;
+  std::vector<Vec2> sep_axis_;  // per pair: last separating axis (NaN: none known)
+  std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> adj_;  // grain -> (nbr, beam)
+  std::vector<double> ref_pos_;  // positions at the last rebuild
+  double ref_plate_disp_ = 0.0;
+  bool need_rebuild_ = true;
+  ContactParams grain_contact_, plate_contact_;
+
+  // plates
+  std::vector<model::Plate> plates_;
+  std::vector<std::vector<Vec2>> plate_poly_;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> plate_pairs_;  // (plate, grain)
+  std::vector<PairOut> plate_out_;
+  double plate_disp_ = 0.0;
+
+  // records
+  std::uint64_t step_ = 0;
+  double t_ = 0.0;
+  std::vector<model::BreakEvent> events_;
+  std::size_t n_broken_ = 0;
+  std::size_t tip_rank_ = 0;
+  std::uint64_t multi_break_steps_ = 0;
+  double f_el_ = 0.0, f_damp_ = 0.0;  // force on the top plate at the last step
+  double u_beam_step_ = 0.0;
+  EnergyReport acc_energy_;            // integrated parts
+  ContactStats stats_;
+  std::string stop_reason_;
+  std::vector<geometry::Scratch> scratch_;
+};
+
+}  // namespace crackle::physics
