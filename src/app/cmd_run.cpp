@@ -141,8 +141,7 @@ int cmd_run(const CommonOptions& opt) {
   if (vtu) j["vtu_frames"] = vtu->frames();
   io::write_text_atomic(out.path() / "summary.json", j.dump(2) + "\n");
 
-  const bool ok = world.reason().rfind("non-finite", 0) != 0;
-  if (!ok) {
+  if (world.unstable()) {
     std::fprintf(stderr, "crackle run: error: %s\n", world.reason().c_str());
     return 1;  // the partial folder is removed: no output is presented as whole
   }

@@ -48,10 +48,11 @@ class Gear final : public Integrator {
     export_state(pos, vel);
   }
 
-  void set_dof(std::size_t k, double q, double qdot) override {
+  void set_dof(std::size_t k, double q, double qdot, double qddot) override {
     r_[0][k] = q;
     r_[1][k] = qdot * dt_;
-    for (int j = 2; j < kValues; ++j) r_[j][k] = 0.0;
+    r_[2][k] = 0.5 * qddot * dt_ * dt_;
+    for (int j = 3; j < kValues; ++j) r_[j][k] = 0.0;
   }
 
  private:
@@ -89,10 +90,10 @@ class Verlet final : public Integrator {
     vel = v_;
   }
 
-  void set_dof(std::size_t k, double q, double qdot) override {
+  void set_dof(std::size_t k, double q, double qdot, double qddot) override {
     x_[k] = q;
     v_[k] = qdot;
-    a_[k] = 0.0;
+    a_[k] = qddot;
   }
 
  private:
@@ -142,13 +143,17 @@ double spectral_radius(const Eigen::MatrixXd& A) {
 
 }  // namespace
 
+double amplification_radius(const std::string& scheme, double gear_c0, double zeta, double h) {
+  return scheme == "verlet" ? spectral_radius(verlet_matrix(h, zeta))
+                            : spectral_radius(gear_matrix(h, gear_c0, zeta));
+}
+
 double stability_limit_h(const std::string& scheme, double gear_c0, double zeta) {
-  auto radius = [&](double h) {
-    return scheme == "verlet" ? spectral_radius(verlet_matrix(h, zeta))
-                              : spectral_radius(gear_matrix(h, gear_c0, zeta));
-  };
-  // Growth per step below 1e-9 counts as stable (round-off in the eigen solver).
-  auto stable = [&](double h) { return radius(h) <= 1.0 + 1e-9; };
+  auto radius = [&](double h) { return amplification_radius(scheme, gear_c0, zeta, h); };
+  // Stable: the amplitude grows by less than a factor e over 10⁷ steps (ρ ≤ 1 + 1e-7). The
+  // 6-value Gear scheme with c0 = 3/20 has a marginal root ρ ≈ 1 + 1e-8 over a wide band of
+  // h; a stricter test would report that band as unstable although it never shows in a run.
+  auto stable = [&](double h) { return radius(h) <= 1.0 + 1e-7; };
   // Scan upwards for the first unstable h, then bisect (the stable set starts at 0).
   double lo = 1e-3, hi = lo;
   while (stable(hi) && hi < 10.0) {

@@ -15,6 +15,9 @@ namespace crackle::physics {
 /// eigenvalues). Undamped velocity Verlet gives exactly 2.
 double stability_limit_h(const std::string& scheme, double gear_c0, double zeta = 0.0);
 
+/// Spectral radius of the one-step amplification matrix at h = ω Δt (> 1: unstable).
+double amplification_radius(const std::string& scheme, double gear_c0, double zeta, double h);
+
 class Integrator {
  public:
   virtual ~Integrator() = default;
@@ -23,8 +26,9 @@ class Integrator {
   /// Correct with the accelerations at the predicted state; pos/vel become the new state.
   virtual void correct(const std::vector<double>& acc, std::vector<double>& pos,
                        std::vector<double>& vel) = 0;
-  /// Overwrite degree of freedom k (for kinematic constraints and tests).
-  virtual void set_dof(std::size_t k, double q, double qdot) = 0;
+  /// Overwrite degree of freedom k with its value, rate and acceleration (higher Gear
+  /// derivatives are set to zero).
+  virtual void set_dof(std::size_t k, double q, double qdot, double qddot = 0.0) = 0;
 };
 
 /// 6-value Gear predictor–corrector ("5th order", model-brief §3): r_k = Δt^k/k! q^(k),

@@ -15,6 +15,8 @@ namespace {
 
 constexpr double kInfMass = std::numeric_limits<double>::infinity();
 constexpr double kMinOverlapArea = 1e-10;  // l_p²: below this, no contact (model-brief §4.1)
+// Loops shorter than this run on one thread: a fork/join costs more than it saves.
+constexpr std::size_t kParallelMin = 4096;
 
 using Clock = std::chrono::steady_clock;
 
@@ -260,6 +262,10 @@ void World::set_grain_state(std::size_t g, const Vec2& x, double phi, const Vec2
 
 void World::step() {
   if (finished()) return;
+  if (step_ == 0) {
+    const auto e = energy();
+    initial_energy_ = e.kinetic + e.beam_elastic;
+  }
   for (auto& ph : phases_) {
     const auto t0 = Clock::now();
     (this->*ph.run)();
@@ -274,14 +280,26 @@ void World::step() {
     stop_reason_ = "t_max reached";
   else if (step_ >= static_cast<std::uint64_t>(def_.run.max_steps))
     stop_reason_ = "max_steps reached";
-  if ((step_ & 63) == 0) {
-    for (double q : pos_)
-      if (!std::isfinite(q)) {
-        stop_reason_ = fmt::format(
-            "non-finite state at step {} (t = {:.6g}): the time step {:.4g} is unstable for "
-            "this scene (estimated limit {:.4g})", step_, t_, ts_.dt, ts_.dt_crit);
-        break;
-      }
+  if ((step_ & 63) == 0 || finished()) check_health();
+}
+
+void World::check_health() {
+  // An unstable integration shows as a non-finite state or as kinetic energy the plates never
+  // put in: with every other energy term non-negative, K ≤ W_plates + E(0) must hold.
+  bool finite = true;
+  for (double q : pos_) finite = finite && std::isfinite(q);
+  double k = 0.0;
+  for (std::size_t q = 0; q < 3 * n_; ++q) k += 0.5 * vel_[q] * vel_[q] / inv_mass_[q];
+  const double budget = 1.5 * (acc_energy_.plate_work + initial_energy_) + 1e-12;
+  if (!finite || !std::isfinite(k) || k > budget) {
+    unstable_ = true;
+    stop_reason_ = fmt::format(
+        "unstable: {} at step {} (t = {:.6g}); the time step {:.4g} τ is too large for this "
+        "scene (estimated limit {:.4g} τ)",
+        finite && std::isfinite(k) ? fmt::format("kinetic energy {:.4g} exceeds the work put in {:.4g}", k,
+                                                 acc_energy_.plate_work + initial_energy_)
+                                   : std::string("non-finite state"),
+        step_, t_, ts_.dt, ts_.dt_crit);
   }
 }
 
@@ -399,7 +417,7 @@ void World::phase_beams() {
   const std::size_t m = intact_.size();
   beam_out_.resize(m);
   if constexpr (KV) beam_power_.resize(m);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (m > kParallelMin)
   for (std::size_t s = 0; s < m; ++s) {
     const std::uint32_t b = intact_[s], i = bi_[b], j = bj_[b];
     const Vec2 xi{pos_[3 * i], pos_[3 * i + 1]}, xj{pos_[3 * j], pos_[3 * j + 1]};
@@ -443,7 +461,7 @@ template <bool Damping, bool Friction>
 void World::phase_contacts() {
   const std::size_t m = pairs_.size();
   pair_out_.resize(m);
-#pragma omp parallel for schedule(dynamic, 256)
+#pragma omp parallel for schedule(dynamic, 256) if (m > kParallelMin)
   for (std::size_t s = 0; s < m; ++s) {
 #ifdef _OPENMP
     auto& scratch = scratch_[static_cast<std::size_t>(omp_get_thread_num())];

@@ -77,6 +77,8 @@ class World {
   /// non-finite state); reason() says which.
   [[nodiscard]] bool finished() const { return !stop_reason_.empty(); }
   [[nodiscard]] const std::string& reason() const { return stop_reason_; }
+  /// True when the run was stopped because the integration blew up.
+  [[nodiscard]] bool unstable() const { return unstable_; }
 
   [[nodiscard]] std::uint64_t step_count() const { return step_; }
   [[nodiscard]] double time() const { return t_; }
@@ -123,6 +125,7 @@ class World {
   void phase_breaking();
 
   void rebuild_neighbors();
+  void check_health();
   void update_tip();
   [[nodiscard]] BeamResult beam_state(std::size_t b) const;
 
@@ -188,8 +191,10 @@ class World {
   double f_el_ = 0.0, f_damp_ = 0.0;  // force on the top plate at the last step
   double u_beam_step_ = 0.0;
   EnergyReport acc_energy_;            // integrated parts
+  double initial_energy_ = 0.0;        // K + U at step 0
   ContactStats stats_;
   std::string stop_reason_;
+  bool unstable_ = false;
   std::vector<geometry::Scratch> scratch_;
 };
 

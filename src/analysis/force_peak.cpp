@@ -1,0 +1,54 @@
+#include "analysis/force_peak.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace crackle::analysis {
+
+std::vector<double> moving_average(const std::vector<double>& x, std::size_t w) {
+  const std::size_t n = x.size();
+  if (w % 2 == 0) ++w;
+  const std::size_t h = (w - 1) / 2;
+  std::vector<double> prefix(n + 1, 0.0);
+  for (std::size_t i = 0; i < n; ++i) prefix[i + 1] = prefix[i] + x[i];
+  std::vector<double> s(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t hi = std::min({h, i, n - 1 - i});
+    s[i] = (prefix[i + hi + 1] - prefix[i - hi]) / static_cast<double>(2 * hi + 1);
+  }
+  return s;
+}
+
+std::size_t auto_window(std::size_t n_samples) {
+  const auto half = static_cast<std::size_t>(std::llround(static_cast<double>(n_samples) / 200.0));
+  return 2 * half + 1;
+}
+
+ForcePeak force_peak(const std::vector<model::ForceSample>& samples, std::size_t w, ForceSignal signal) {
+  if (samples.empty()) throw std::invalid_argument("force_peak: empty force series");
+  std::vector<double> f(samples.size());
+  for (std::size_t i = 0; i < samples.size(); ++i)
+    f[i] = samples[i].f_elastic + (signal == ForceSignal::total ? samples[i].f_damping : 0.0);
+  if (w == 0) w = auto_window(samples.size());
+  if (w % 2 == 0) ++w;
+  const auto s = moving_average(f, w);
+  const auto it = std::max_element(s.begin(), s.end());  // first maximum
+  ForcePeak p;
+  p.index = static_cast<std::size_t>(it - s.begin());
+  p.t = samples[p.index].t;
+  p.step = samples[p.index].step;
+  p.force = *it;
+  p.force_raw = f[p.index];
+  p.deflection = samples[p.index].deflection;
+  p.window = w;
+  return p;
+}
+
+double damage_at(const std::vector<model::BreakEvent>& events, double t_peak, std::size_t n_beams) {
+  if (n_beams == 0) throw std::invalid_argument("damage_at: n_beams must be > 0");
+  const auto k = std::count_if(events.begin(), events.end(), [&](const auto& e) { return e.t <= t_peak; });
+  return static_cast<double>(k) / static_cast<double>(n_beams);
+}
+
+}  // namespace crackle::analysis

@@ -1,0 +1,43 @@
+// Peak of the loading curve F(t) and the damage accumulated before it, D (paper §III, Fig. 4;
+// docs/model-brief.md §7.4, docs/statistics.md §2.6).
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "model/events.hpp"
+
+namespace crackle::analysis {
+
+/// Centred moving average over w samples (w odd; an even w is raised by one).
+/// Definition: s_i = mean of x_j for |j − i| ≤ h_i with h = (w−1)/2 and h_i = min(h, i, n−1−i):
+/// near the ends the window shrinks symmetrically, so the average stays centred (no lag, no
+/// shift of the peak) at the cost of less smoothing in the first and last h samples.
+std::vector<double> moving_average(const std::vector<double>& x, std::size_t w);
+
+/// The automatic window: the odd number closest to 1% of the samples, w = 2·round(n/200) + 1 (≥ 1).
+/// One per cent of a run spans several periods of the start-up elastic waves that make the raw
+/// maximum noisy, while staying short compared with the pre-peak rise of F.
+std::size_t auto_window(std::size_t n_samples);
+
+enum class ForceSignal { elastic, total };  ///< f_elastic, or f_elastic + f_damping
+
+struct ForcePeak {
+  std::size_t index = 0;      ///< sample index of the maximum of the smoothed force
+  double t = 0.0;             ///< t_peak [τ]
+  std::uint64_t step = 0;
+  double force = 0.0;         ///< smoothed F at the peak
+  double force_raw = 0.0;     ///< raw F at the same sample
+  double deflection = 0.0;
+  std::size_t window = 1;     ///< the w used
+};
+
+/// Peak of the smoothed F(t). w = 0 means auto_window(n). The first maximum wins ties.
+/// Throws std::invalid_argument for an empty series.
+ForcePeak force_peak(const std::vector<model::ForceSample>& samples, std::size_t w = 0,
+                     ForceSignal signal = ForceSignal::elastic);
+
+/// Damage at the peak: D = #{breaks with t ≤ t_peak} / N, with N the number of weak-line beams.
+double damage_at(const std::vector<model::BreakEvent>& events, double t_peak, std::size_t n_beams);
+
+}  // namespace crackle::analysis

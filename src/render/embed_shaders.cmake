@@ -1,0 +1,23 @@
+# cmake -DOUT=<header> -DSHADERS="<a.glsl;b.glsl>" -P embed_shaders.cmake
+# Writes a C++ header holding each GLSL file as a raw string literal, so that an installed
+# binary needs no shader directory. Rewrites the header only when its content changes.
+set(_body "// Generated from shaders/*.glsl by src/render/embed_shaders.cmake. Do not edit.\n")
+string(APPEND _body "#pragma once\n#include <string_view>\nnamespace crackle::render::embedded {\n")
+string(APPEND _body "struct File { std::string_view name, text; };\ninline constexpr File kShaders[] = {\n")
+foreach(_f IN LISTS SHADERS)
+  file(READ "${_f}" _txt)
+  get_filename_component(_name "${_f}" NAME)
+  string(FIND "${_txt}" ")crackle_glsl\"" _bad)
+  if(NOT _bad EQUAL -1)
+    message(FATAL_ERROR "${_f} contains the raw-string delimiter")
+  endif()
+  string(APPEND _body "  {\"${_name}\", R\"crackle_glsl(${_txt})crackle_glsl\"},\n")
+endforeach()
+string(APPEND _body "};\n}  // namespace crackle::render::embedded\n")
+set(_old "")
+if(EXISTS "${OUT}")
+  file(READ "${OUT}" _old)
+endif()
+if(NOT _old STREQUAL _body)
+  file(WRITE "${OUT}" "${_body}")
+endif()

@@ -1,0 +1,210 @@
+// The World against theory: a two-grain beam oscillator, energy conservation and the energy
+// balance, determinism across thread counts, effects assembly, and the Δt guard.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "model/build.hpp"
+#include "physics/world.hpp"
+#include "scene/scene.hpp"
+
+using namespace crackle;
+using geometry::Vec2;
+
+namespace {
+
+/// Two unit squares side by side joined by one beam across their shared edge.
+model::Specimen two_squares() {
+  model::Specimen sp;
+  sp.length = 2;
+  sp.height = 1;
+  sp.weak_line_x = 1;
+  const std::vector<Vec2> local = {{-0.5, -0.5}, {0.5, -0.5}, {0.5, 0.5}, {-0.5, 0.5}};
+  for (int g = 0; g < 2; ++g) {
+    model::Grain gr;
+    gr.centroid = {0.5 + g, 0.5};
+    gr.seed = gr.centroid;
+    gr.area = 1;
+    gr.mass = 1;
+    gr.inertia = 1.0 / 6.0;
+    gr.first_vertex = static_cast<std::uint32_t>(sp.vertices.size());
+    gr.n_vertices = 4;
+    sp.vertices.insert(sp.vertices.end(), local.begin(), local.end());
+    sp.grains.push_back(gr);
+  }
+  model::Beam b;
+  b.i = 0;
+  b.j = 1;
+  b.l0 = 1;
+  b.width = 1;
+  b.area = 1;
+  b.second_moment = 1.0 / 12.0;
+  b.edge_a = {1, 0};
+  b.edge_b = {1, 1};
+  sp.beams.push_back(b);
+  return sp;
+}
+
+scene::SceneDef elastic_only(const std::string& scheme) {
+  return scene::parse_scene("", "test", {"integrator.scheme=" + scheme, "effects.contacts=false",
+                                         "effects.bonded_contacts=false", "effects.plates=false",
+                                         "effects.breaking=false", "effects.beam_damping=false",
+                                         "effects.friction=false", "effects.contact_damping=false",
+                                         "run.stop_when_broken=false"});
+}
+
+scene::SceneDef small_bar(std::vector<std::string> extra = {}) {
+  std::vector<std::string> ov = {"specimen.length=16", "specimen.height=6", "plates.side=2",
+                                 "plates.support_inset=1", "plates.speed=0.02", "specimen.seed=5"};
+  ov.insert(ov.end(), extra.begin(), extra.end());
+  return scene::parse_scene("", "test", ov);
+}
+
+}  // namespace
+
+TEST(World, AxialBeamOscillatorHasTheoreticalPeriod) {
+  // Two masses m joined by a spring k = E_b A / l0: ω = sqrt(2k/m). Start stretched by 1%
+  // and measure the time between zero crossings of the stretch velocity over many periods.
+  for (const char* scheme : {"gear5", "verlet"}) {
+    const auto sp = two_squares();
+    auto def = elastic_only(scheme);
+    def.integrator.dt_fraction = 0.05;
+    physics::World w(sp, def);
+    w.set_grain_state(1, {1.51, 0.5}, 0.0, {0, 0}, 0.0);
+    const double omega = std::sqrt(2.0 * 1.0 / 1.0);
+    double prev = 0.0, first = -1, last = -1;
+    int crossings = 0;
+    for (int k = 0; k < 200000 && crossings < 41; ++k) {
+      w.step();
+      const double s = w.positions()[3] - w.positions()[0] - 1.0;
+      if (k > 0 && prev > 0 && s <= 0) {
+        if (first < 0) first = w.time();
+        last = w.time();
+        ++crossings;
+      }
+      prev = s;
+    }
+    ASSERT_GE(crossings, 41);
+    const double period = (last - first) / 40.0;
+    // Timing resolution is one step over 40 periods: dt/40 ≪ 1e-3 of the period.
+    EXPECT_NEAR(period, 2.0 * std::numbers::pi / omega, 1e-3 * period) << scheme;
+  }
+}
+
+TEST(World, UndampedElasticEnergyIsConserved) {
+  // A tessellated bar, beams only, no damping, random initial velocities: K + U stays constant
+  // (model-brief §8.2: drift < 1e-4 over 1e5 steps; here 2e4 steps at 0.1 of the limit).
+  auto def = elastic_only("gear5");
+  def.specimen.length = 12;
+  def.specimen.height = 6;
+  const auto sp = model::build_specimen(def);
+  for (const char* scheme : {"gear5", "verlet"}) {
+    def.integrator.scheme = scheme;
+    physics::World w(sp, def);
+    for (std::size_t g = 0; g < sp.grains.size(); ++g)
+      w.set_grain_state(g, sp.grains[g].centroid, 0.0,
+                        {0.01 * std::sin(1.3 * static_cast<double>(g)), 0.01 * std::cos(0.7 * static_cast<double>(g))},
+                        0.01 * std::sin(static_cast<double>(g)));
+    const auto e0 = w.energy();
+    const double E0 = e0.kinetic + e0.beam_elastic;
+    double worst = 0.0;
+    for (int k = 0; k < 20000; ++k) {
+      w.step();
+      if (k % 500 == 0) {
+        const auto e = w.energy();
+        worst = std::max(worst, std::abs(e.kinetic + e.beam_elastic - E0) / E0);
+      }
+    }
+    EXPECT_LT(worst, 1e-4) << scheme;
+    EXPECT_GT(w.energy().beam_elastic, 0.1 * E0) << "energy must actually move into the beams";
+  }
+}
+
+TEST(World, EnergyBalanceWithPlatesDampingAndBreaking) {
+  // Work done by the plates = kinetic + beam + contact elastic + dissipated + released.
+  // The balance is integrated at first order in Δt per step, so allow 1% of the work.
+  auto def = small_bar({"run.max_steps=30000"});
+  const auto sp = model::build_specimen(def);
+  physics::World w(sp, def);
+  while (!w.finished()) w.step();
+  const auto e = w.energy();
+  ASSERT_GT(e.plate_work, 0.0);
+  EXPECT_GT(e.dissipated, 0.0);
+  EXPECT_LT(std::abs(e.residual()) / e.plate_work, 1e-2) << "residual " << e.residual();
+}
+
+TEST(World, SameResultsWhateverTheThreadCount) {
+  // Large enough (> 4096 beams and contact pairs) that the parallel loops really split.
+  auto run = [](int threads) {
+    auto def = small_bar({"run.max_steps=600", "specimen.length=60", "specimen.height=26",
+                          "plates.speed=0.2", "run.threads=" + std::to_string(threads)});
+    const auto sp = model::build_specimen(def);
+    physics::World w(sp, def);
+    while (!w.finished()) w.step();
+    return std::make_pair(w.positions(), w.events().size());
+  };
+  const auto a = run(1), b = run(2);
+  EXPECT_EQ(a.second, b.second);
+  ASSERT_EQ(a.first.size(), b.first.size());
+  for (std::size_t k = 0; k < a.first.size(); ++k) ASSERT_EQ(a.first[k], b.first[k]) << "dof " << k;
+}
+
+TEST(World, OnlyTheNamedEffectsAreAssembled) {
+  const auto sp = two_squares();
+  auto def = elastic_only("verlet");
+  physics::World w(sp, def);
+  const std::vector<std::string> expect = {"predict", "beams", "correct"};
+  EXPECT_EQ(w.phase_names(), expect);
+  def.effects.plates = true;
+  def.effects.beam_damping = true;
+  def.effects.breaking = true;
+  auto sp2 = sp;
+  sp2.plates = {model::Plate{{0.5, -2.5}, 5, false}, model::Plate{{1.5, -2.5}, 5, false},
+                model::Plate{{1.0, 3.5}, 5, true}};
+  physics::World w2(sp2, def);
+  const std::vector<std::string> expect2 = {"predict", "move_plates", "vertices", "neighbors", "beams",
+                                            "plates", "correct", "breaking"};
+  EXPECT_EQ(w2.phase_names(), expect2);
+}
+
+TEST(World, TimeStepAboveTheLimitIsRefused) {
+  auto def = small_bar();
+  const auto sp = model::build_specimen(def);
+  const auto ts = physics::estimate_time_step(sp, def);
+  def.integrator.dt = 1.2 * ts.dt_crit;
+  try {
+    physics::World w(sp, def);
+    FAIL() << "accepted an unstable dt";
+  } catch (const scene::SceneError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("integrator.dt"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("stability limit"), std::string::npos) << msg;
+  }
+  def.integrator.dt = 0.9 * ts.dt_crit;
+  EXPECT_NO_THROW(physics::World(sp, def));
+}
+
+TEST(World, ForcedUnstableStepStopsWithADiagnostic) {
+  auto def = small_bar({"effects.beam_damping=false", "effects.contact_damping=false", "run.max_steps=20000"});
+  const auto sp = model::build_specimen(def);
+  const auto ts = physics::estimate_time_step(sp, def);
+  // Far above the (conservative) bound, so that the true limit is exceeded as well.
+  def.integrator.dt = 50.0 * ts.dt_crit;
+  def.integrator.allow_unstable = true;
+  physics::World w(sp, def);
+  while (!w.finished()) w.step();
+  EXPECT_TRUE(w.unstable());
+  EXPECT_NE(w.reason().find("unstable"), std::string::npos) << w.reason() << " dt " << w.dt() << " limit " << ts.dt_crit << " steps " << w.step_count() << " KE " << w.energy().kinetic;
+}
+
+TEST(World, FreeRigidMotionFeelsNoForce) {
+  const auto sp = two_squares();
+  auto def = elastic_only("gear5");
+  physics::World w(sp, def);
+  for (int g = 0; g < 2; ++g) w.set_grain_state(g, sp.grains[g].centroid, 0.0, {0.3, -0.2}, 0.0);
+  for (int k = 0; k < 1000; ++k) w.step();
+  EXPECT_NEAR(w.positions()[0], 0.5 + 0.3 * w.time(), 1e-12);
+  EXPECT_NEAR(w.positions()[4], 0.5 - 0.2 * w.time(), 1e-12);
+  EXPECT_NEAR(w.energy().beam_elastic, 0.0, 1e-24);
+}
