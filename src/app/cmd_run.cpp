@@ -39,6 +39,13 @@ std::uint64_t spread_every(std::int64_t frames, const scene::SceneDef& def, doub
   return static_cast<std::uint64_t>(std::max(1.0, steps / static_cast<double>(std::max<std::int64_t>(frames, 1))));
 }
 
+const RegisterCommand reg_run{{"run", "simulate the fracture; write statistics, VTU, frames and a movie", 20,
+                               [](CLI::App& sub) {
+                                 auto opt = std::make_shared<CommonOptions>();
+                                 add_scene_options(sub, *opt);
+                                 return std::function<int()>([opt] { return cmd_run(*opt); });
+                               }}};
+
 }  // namespace
 
 int cmd_run(const CommonOptions& opt) {

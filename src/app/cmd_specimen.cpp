@@ -12,8 +12,16 @@
 
 namespace crackle::app {
 
-int cmd_scene(const CommonOptions& opt, bool keys_markdown) {
-  if (keys_markdown) {
+namespace {
+
+struct SceneOptions {
+  std::string scene;
+  std::vector<std::string> set;
+  bool keys_markdown = false;
+};
+
+int cmd_scene(const SceneOptions& opt) {
+  if (opt.keys_markdown) {
     std::fputs(scene::keys_markdown().c_str(), stdout);
     return 0;
   }
@@ -21,6 +29,25 @@ int cmd_scene(const CommonOptions& opt, bool keys_markdown) {
   std::fputs(scene::to_toml(scene::load_scene(opt.scene, opt.set)).c_str(), stdout);
   return 0;
 }
+
+const RegisterCommand reg_specimen{{"specimen", "build the specimen and write it for ParaView", 10,
+                                    [](CLI::App& sub) {
+                                      auto opt = std::make_shared<CommonOptions>();
+                                      add_scene_options(sub, *opt);
+                                      return std::function<int()>([opt] { return cmd_specimen(*opt); });
+                                    }}};
+
+const RegisterCommand reg_scene{{"scene", "print the resolved scene (defaults filled in) or the key reference", 90,
+                                 [](CLI::App& sub) {
+                                   auto opt = std::make_shared<SceneOptions>();
+                                   sub.add_option("scene", opt->scene, "scene file (TOML)");
+                                   sub.add_option("--set", opt->set, "override scene keys")->take_all();
+                                   sub.add_flag("--keys-markdown", opt->keys_markdown,
+                                                "print the reference table of every scene key");
+                                   return std::function<int()>([opt] { return cmd_scene(*opt); });
+                                 }}};
+
+}  // namespace
 
 int cmd_specimen(const CommonOptions& opt) {
   const scene::SceneDef def = scene::load_scene(opt.scene, opt.set);  // bad input: before any output
