@@ -257,7 +257,7 @@ std::filesystem::path write_paraview_script(const std::filesystem::path& dir,
   replace(text, "@EPS_RANGE@",
           options.eps_range > 0.0 ? fmt::format("{}", options.eps_range) : std::string("None"));
   std::filesystem::create_directories(dir);
-  const std::filesystem::path path = dir / "open_in_paraview.py";
+  std::filesystem::path path = dir / "open_in_paraview.py";
   detail::write_text_atomic(path, text);
   return path;
 }

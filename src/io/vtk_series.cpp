@@ -183,6 +183,13 @@ vtkSmartPointer<vtkUnstructuredGrid> tip_frame(const model::Specimen& sp,
 VtuSeries::VtuSeries(std::filesystem::path dir, const model::Specimen& specimen, VtuOptions options)
     : dir_(std::move(dir)), specimen_(&specimen), options_(options) {
   std::filesystem::create_directories(dir_ / "vtu");
+  // An index left by an earlier run here would name its frames until this run rewrites it
+  // (cracks.pvd only at the first break): remove them all now.
+  for (const std::string_view set : series_sets) {
+    const std::string stem(set);
+    std::filesystem::remove(dir_ / (stem + ".pvd"));
+    std::filesystem::remove(dir_ / (stem + ".vtu.series"));
+  }
 }
 
 VtuReport VtuSeries::write(const model::Snapshot& snapshot) {

@@ -35,8 +35,9 @@ namespace crackle::io {
 /// every set the frame wrote; their file names are relative to dir ("vtu/grains_000000.vtu").
 class VtuSeries {
  public:
-  /// Creates dir/vtu/. The specimen must outlive the series. Index files of an earlier run
-  /// in the same dir are replaced at the first frame; its frame files are overwritten.
+  /// Creates dir/vtu/ and removes the index files (<set>.pvd, <set>.vtu.series) of an
+  /// earlier run in dir; that run's frame files stay until overwritten, but nothing names
+  /// them. The specimen must outlive the series.
   VtuSeries(std::filesystem::path dir, const model::Specimen& specimen, VtuOptions options = {});
 
   /// Writes the next frame. The snapshot's per-grain, per-beam and per-plate arrays must

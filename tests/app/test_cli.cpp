@@ -52,19 +52,21 @@ TEST(Cli, BadInputExitsWithCode2AndLeavesNoOutput) {
   };
   const std::vector<Case> cases = {
       {"[specimen\nlength = 3\n", "", "bad.toml:1"},                         // syntax
-      {"[specimen]\nlength = \"x\"\n", "", "specimen.length"},               // type
+      {"[breaking]\nm = \"x\"\n", "", "breaking.m"},                         // type
       {"[specimen]\nlenght = 30\n", "", "unknown key 'specimen.lenght'"},    // unknown key
+      {"[plates]\nspeed = -1\n", "", "plates.speed"},                        // range
       {"[breaking]\nm = 0.1\n", "", "breaking.m"},                           // range
       {"", "integrator.dt=10", "integrator.dt"},                            // unstable time step
   };
   for (const auto& c : cases) {
     write(d / "bad.toml", c.text);
     const auto out = d / "out";
+    fs::remove_all(out);
     for (const char* cmd : {"specimen", "run"}) {
       // The time-step guard belongs to the dynamics: `specimen` has no time step to refuse.
       if (std::string(cmd) == "specimen" && !c.args.empty()) continue;
       const auto r = run(std::string(cmd) + " " + (d / "bad.toml").string() + " -o " + out.string() +
-                         " --set specimen.length=12 specimen.height=5 plates.side=2 plates.support_inset=1 " + c.args);
+                         " --set specimen.length=12 specimen.height=5 plates.side=2 plates.support_inset=1 run.max_steps=10 " + c.args);
       EXPECT_EQ(r.code, 2) << cmd << ": " << r.output;
       EXPECT_NE(r.output.find(c.expect), std::string::npos) << r.output;
       EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << "one message: " << r.output;

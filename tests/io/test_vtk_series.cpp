@@ -250,6 +250,22 @@ TEST_F(VtkSeries, TimesKeepFullPrecisionInIndices) {
   EXPECT_EQ(read_series(tmp_.path() / "grains.vtu.series"), frames);
 }
 
+TEST_F(VtkSeries, AnEarlierRunsIndicesAreRemoved) {
+  {
+    VtuSeries first(tmp_.path(), sp_);
+    for (const auto& s : snaps_) first.write(s);
+  }
+  ASSERT_TRUE(fs::exists(tmp_.path() / "cracks.pvd"));
+  VtuSeries second(tmp_.path(), sp_);
+  for (const std::string_view set : series_sets) {
+    EXPECT_FALSE(fs::exists(tmp_.path() / concat(set, ".pvd"))) << set;
+    EXPECT_FALSE(fs::exists(tmp_.path() / concat(set, ".vtu.series"))) << set;
+  }
+  second.write(snaps_[0]);
+  EXPECT_EQ(read_pvd(tmp_.path() / "grains.pvd").size(), 1U);
+  EXPECT_FALSE(fs::exists(tmp_.path() / "cracks.pvd"));  // no break yet in this run
+}
+
 TEST_F(VtkSeries, MismatchedSnapshotThrowsAndWritesNothing) {
   VtuSeries series(tmp_.path(), sp_);
   model::Snapshot s = snaps_[1];

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -428,6 +429,7 @@ TEST(RenderTiming, FullSize1280x720) {
     const auto t2 = std::chrono::steady_clock::now();
     const int n = 10;
     FrameTiming sum;
+    const std::clock_t c0 = std::clock();
     for (int k = 0; k < n; ++k) {
       snap.t = 1000.0 + k;
       (void)r.render_rgb(snap);
@@ -439,10 +441,59 @@ TEST(RenderTiming, FullSize1280x720) {
     const auto ms = [](auto d) { return std::chrono::duration<double, std::milli>(d).count(); };
     std::cout << "view " << view_name(v) << ": setup " << ms(t1 - t0) << " ms, first frame "
               << ms(t2 - t1) << " ms, then " << ms(t3 - t2) / n << " ms/frame (geometry "
-              << sum.geometry << ", render " << sum.render << ", readback " << sum.readback << ")\n";
+              << sum.geometry << ", render " << sum.render << ", readback " << sum.readback << "), CPU "
+              << 1000.0 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC / n << " ms/frame\n";
     if (std::getenv("CRACKLE_KEEP_PNG") != nullptr)
       r.write_png(std::string(std::getenv("CRACKLE_KEEP_PNG")) + "." + std::string(view_name(v)) + ".png");
   }
+}
+
+}  // namespace
+}  // namespace crackle::render
+
+#include "model/build.hpp"
+
+namespace crackle::render {
+namespace {
+
+// Frames of a real (Voronoi) specimen from the scene defaults: a look at the polygons and
+// the frame time at the default size.
+// Runs only with CRACKLE_RENDER_TIMING=1; CRACKLE_KEEP_PNG=<prefix> keeps the frame.
+TEST(RenderVoronoi, DemoFrame) {
+  if (std::getenv("CRACKLE_RENDER_TIMING") == nullptr) GTEST_SKIP() << "set CRACKLE_RENDER_TIMING=1";
+  scene::SceneDef def;  // the default bar, 200 x 93 l_p
+  const auto spec = model::build_specimen(def);
+  auto snap = rest_snapshot(spec);
+  for (std::size_t b = 0; b < spec.beams.size(); ++b) {
+    const auto& beam = spec.beams[b];
+    const Vec2 m = 0.5 * (spec.grains[beam.i].centroid + spec.grains[beam.j].centroid);
+    const double bend = -0.02 * (m.y() - 0.5 * spec.height) / (0.5 * spec.height) *
+                        std::sin(M_PI * m.x() / spec.length);
+    snap.eps[b] = static_cast<float>(bend * std::fabs(std::cos(beam.angle0)));
+  }
+  test::break_ranks(spec, snap, {0, 1, 2, 3, 4, 6, 9});
+  for (int k = 0; k < 2000; ++k)
+    snap.force.push_back({static_cast<std::uint64_t>(k), k * 1.0, k * 3e-4, 5.0 * std::sin(k * 1e-3), 0.0});
+  snap.t = 2000.0;
+  FrameRenderer r(RenderOptions{}, spec);
+  (void)r.render_rgb(snap);
+  FrameTiming sum;
+  const int n = 10;
+  const std::clock_t c0 = std::clock();
+  for (int k = 0; k < n; ++k) {
+    (void)r.render_rgb(snap);
+    sum.geometry += r.last_timing().geometry / n;
+    sum.render += r.last_timing().render / n;
+    sum.readback += r.last_timing().readback / n;
+  }
+  const double cpu = 1000.0 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC / n;
+  std::cout << "1280x720 both: " << sum.geometry + sum.render + sum.readback << " ms/frame wall (geometry "
+            << sum.geometry << ", render " << sum.render << ", readback " << sum.readback << "), "
+            << cpu << " ms/frame CPU (all threads)\n";
+  std::cout << spec.grains.size() << " grains, " << spec.beams.size() << " beams, "
+            << spec.breakable.size() << " on the weak line\n";
+  if (std::getenv("CRACKLE_KEEP_PNG") != nullptr)
+    r.write_png(std::string(std::getenv("CRACKLE_KEEP_PNG")) + ".voronoi.png");
 }
 
 }  // namespace

@@ -1,0 +1,3 @@
+// crackle: fragment-shader declarations added after VTK's colour declarations;
+// strain_colour.glsl follows.
+in float crackleEpsVSOut;

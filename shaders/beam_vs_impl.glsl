@@ -1,0 +1,2 @@
+  // crackle: pass the beam strain to the fragment stage.
+  crackleEpsVSOut = crackleEps;
