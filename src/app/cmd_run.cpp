@@ -17,6 +17,8 @@
 #include "io/vtk_series.hpp"
 #include "model/build.hpp"
 #include "physics/world.hpp"
+#include "render/frame_renderer.hpp"
+#include "render/movie_writer.hpp"
 #include "scene/scene.hpp"
 
 namespace crackle::app {
@@ -32,12 +34,49 @@ void write_energy_csv(const std::filesystem::path& path, const std::vector<physi
   if (!out) throw std::runtime_error(path.string() + ": write failed");
 }
 
-/// Steps between evenly spread frames over the expected run, from t_max or max_steps.
-std::uint64_t spread_every(std::int64_t frames, const scene::SceneDef& def, double dt) {
-  double steps = static_cast<double>(def.run.max_steps);
-  if (def.run.t_max > 0) steps = std::min(steps, def.run.t_max / dt);
-  return static_cast<std::uint64_t>(std::max(1.0, steps / static_cast<double>(std::max<std::int64_t>(frames, 1))));
+/// Expected duration of a run, for spreading frames over it: t_max when set; otherwise a
+/// beam-theory estimate of the time at which the bottom fibre reaches 1.5 λ_ε (three-point
+/// bending: ε_b = 6 δ L_c / span², δ = v0 t). A bending-dominated scene (λ_ε ≥ 1) has no such
+/// estimate; then 2 × the same with λ_ε = 0.05 is used. Only frame spacing depends on it: a
+/// longer run gets more frames, a shorter one fewer.
+double expected_duration(const model::Specimen& sp, const scene::SceneDef& def, double dt) {
+  if (def.run.t_max > 0) return def.run.t_max;
+  const double span = sp.plates.size() >= 2 ? sp.plates[1].centre.x() - sp.plates[0].centre.x() : sp.length;
+  const double eps = def.breaking.lambda_eps < 1.0 ? 1.5 * def.breaking.lambda_eps : 2.0 * 1.5 * 0.05;
+  const double t = eps * span * span / (6.0 * sp.height) / def.plates.speed;
+  return std::min(t, static_cast<double>(def.run.max_steps) * dt);
 }
+
+std::uint64_t spread_every(std::int64_t frames, double duration, double dt) {
+  return static_cast<std::uint64_t>(std::max(1.0, duration / dt / static_cast<double>(std::max<std::int64_t>(frames, 1))));
+}
+
+/// Frames while simulating: PNG files and/or a movie, at a cadence and after breaks.
+class FrameSink {
+ public:
+  FrameSink(const std::filesystem::path& dir, const scene::RenderDef& def, const model::Specimen& sp)
+      : dir_(dir), def_(def), renderer_(render::RenderOptions::from(def), sp) {
+    if (def.png) std::filesystem::create_directories(dir / "frames");
+    if (def.movie) movie_ = std::make_unique<render::MovieWriter>(dir / "movie.mp4", render::MovieOptions::from(def));
+  }
+  void add(const model::Snapshot& snap) {
+    const auto& rgb = renderer_.render_rgb(snap);
+    if (def_.png) renderer_.write_png(dir_ / "frames" / fmt::format("frame_{:06d}.png", count_));
+    if (movie_) movie_->add_frame(rgb);
+    ++count_;
+  }
+  void close() {
+    if (movie_) movie_->close();
+  }
+  [[nodiscard]] std::size_t frames() const { return count_; }
+
+ private:
+  std::filesystem::path dir_;
+  scene::RenderDef def_;
+  render::FrameRenderer renderer_;
+  std::unique_ptr<render::MovieWriter> movie_;
+  std::size_t count_ = 0;
+};
 
 const RegisterCommand reg_run{{"run", "simulate the fracture; write statistics, VTU, frames and a movie", 20,
                                [](CLI::App& sub) {
@@ -63,13 +102,23 @@ int cmd_run(const CommonOptions& opt) {
     std::fprintf(stderr, "\n");
   }
 
+  const double horizon = expected_duration(sp, def, world.dt());
   std::unique_ptr<io::VtuSeries> vtu;
   std::uint64_t vtu_every = 0;
   if (def.output.vtu_every > 0 || def.output.vtu_frames > 0) {
     vtu = std::make_unique<io::VtuSeries>(out.path(), sp);
     vtu_every = def.output.vtu_every > 0 ? static_cast<std::uint64_t>(def.output.vtu_every)
-                                         : spread_every(def.output.vtu_frames, def, world.dt());
-    io::write_paraview_script(out.path(), {def.render.strain_range});
+                                         : spread_every(def.output.vtu_frames, horizon, world.dt());
+    io::ParaviewScriptOptions pv;
+    pv.eps_range = def.render.strain_range;
+    io::write_paraview_script(out.path(), pv);
+  }
+  std::unique_ptr<FrameSink> frames;
+  std::uint64_t frame_every = 0;
+  if (def.render.enabled) {
+    frames = std::make_unique<FrameSink>(out.path(), def.render, sp);
+    frame_every = def.render.every > 0 ? static_cast<std::uint64_t>(def.render.every)
+                                       : spread_every(def.render.frames, horizon, world.dt());
   }
 
   std::vector<model::ForceSample> force;
@@ -80,7 +129,9 @@ int cmd_run(const CommonOptions& opt) {
   force.push_back(world.force_sample());
   energy.push_back(world.energy());
   if (vtu) vtu->write(world.snapshot(force));
-  const double t_limit = def.run.t_max > 0 ? def.run.t_max : static_cast<double>(def.run.max_steps) * world.dt();
+  if (frames) frames->add(world.snapshot(force));
+  const double t_limit = horizon;
+  std::size_t seen_breaks = 0;
 
   while (!world.finished()) {
     world.step();
@@ -89,8 +140,12 @@ int cmd_run(const CommonOptions& opt) {
     if (s % force_every == 0 || last) force.push_back(world.force_sample());
     if (s % energy_every == 0 || last) energy.push_back(world.energy());
     if (vtu && (s % vtu_every == 0 || last)) vtu->write(world.snapshot(force));
+    const bool broke = world.events().size() > seen_breaks;
+    seen_breaks = world.events().size();
+    if (frames && (s % frame_every == 0 || last || (broke && def.render.on_breaks)))
+      frames->add(world.snapshot(force));
     if ((s & 255) == 0) {
-      const double frac_t = world.time() / t_limit;
+      const double frac_t = std::min(1.0, world.time() / t_limit);
       const double frac_b = static_cast<double>(world.broken_count()) / static_cast<double>(std::max<std::size_t>(1, world.breakable_count()));
       const double rate = static_cast<double>(s) * static_cast<double>(sp.grains.size()) / std::max(progress.elapsed(), 1e-9);
       progress.update(std::max(frac_t, frac_b), 1.0,
@@ -100,6 +155,7 @@ int cmd_run(const CommonOptions& opt) {
     }
   }
   progress.finish();
+  if (frames) frames->close();
   const double wall = progress.elapsed();
 
   analysis::write_events_csv((out.path() / "events.csv").string(), world.events());
@@ -146,6 +202,7 @@ int cmd_run(const CommonOptions& opt) {
   j["phase_seconds"] = phases;
   j["effects"] = world.phase_names();
   if (vtu) j["vtu_frames"] = vtu->frames();
+  if (frames) j["rendered_frames"] = frames->frames();
   io::write_text_atomic(out.path() / "summary.json", j.dump(2) + "\n");
 
   if (world.unstable()) {
@@ -159,6 +216,9 @@ int cmd_run(const CommonOptions& opt) {
                 world.reason().c_str(), static_cast<unsigned long long>(world.step_count()), world.time(), wall,
                 world.broken_count(), world.breakable_count(), out.final_path().c_str(),
                 vtu ? ", *.pvd, vtu/" : "");
+  if (!opt.quiet && frames)
+    std::printf("  %zu frames%s%s\n", frames->frames(), def.render.png ? " in frames/" : "",
+                def.render.movie ? ", movie.mp4" : "");
   return 0;
 }
 
