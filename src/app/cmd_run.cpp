@@ -3,6 +3,7 @@
 // rendered frames and a movie.
 #include <fmt/format.h>
 
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -133,17 +134,24 @@ int cmd_run(const CommonOptions& opt) {
   const double t_limit = horizon;
   std::size_t seen_breaks = 0;
 
+  double vtu_s = 0.0, render_s = 0.0;
+  using Clock = std::chrono::steady_clock;
+  auto timed = [](double& acc, auto&& fn) {
+    const auto t0 = Clock::now();
+    fn();
+    acc += std::chrono::duration<double>(Clock::now() - t0).count();
+  };
   while (!world.finished()) {
     world.step();
     const std::uint64_t s = world.step_count();
     const bool last = world.finished();
     if (s % force_every == 0 || last) force.push_back(world.force_sample());
     if (s % energy_every == 0 || last) energy.push_back(world.energy());
-    if (vtu && (s % vtu_every == 0 || last)) vtu->write(world.snapshot(force));
+    if (vtu && (s % vtu_every == 0 || last)) timed(vtu_s, [&] { vtu->write(world.snapshot(force)); });
     const bool broke = world.events().size() > seen_breaks;
     seen_breaks = world.events().size();
     if (frames && (s % frame_every == 0 || last || (broke && def.render.on_breaks)))
-      frames->add(world.snapshot(force));
+      timed(render_s, [&] { frames->add(world.snapshot(force)); });
     if ((s & 255) == 0) {
       const double frac_t = std::min(1.0, world.time() / t_limit);
       const double frac_b = static_cast<double>(world.broken_count()) / static_cast<double>(std::max<std::size_t>(1, world.breakable_count()));
@@ -155,7 +163,7 @@ int cmd_run(const CommonOptions& opt) {
     }
   }
   progress.finish();
-  if (frames) frames->close();
+  if (frames) timed(render_s, [&] { frames->close(); });
   const double wall = progress.elapsed();
 
   analysis::write_events_csv((out.path() / "events.csv").string(), world.events());
@@ -203,6 +211,9 @@ int cmd_run(const CommonOptions& opt) {
   j["effects"] = world.phase_names();
   if (vtu) j["vtu_frames"] = vtu->frames();
   if (frames) j["rendered_frames"] = frames->frames();
+  // Output cost inside the loop (snapshots, VTU files, rendering, encoding), for
+  // docs/performance.md: the share of the run's wall time spent on output.
+  j["output_seconds"] = {{"vtu", vtu_s}, {"render", render_s}, {"share", (vtu_s + render_s) / wall}};
   io::write_text_atomic(out.path() / "summary.json", j.dump(2) + "\n");
 
   if (world.unstable()) {
