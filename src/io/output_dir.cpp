@@ -35,15 +35,18 @@ void OutputDir::commit() {
   committed_ = true;
 }
 
-void write_text_atomic(const fs::path& path, const std::string& text) {
+void write_text_atomic(const fs::path& path, std::string_view text) {
   fs::path tmp = path;
   tmp += ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(fmt::format("{}: cannot write", tmp.string()));
-    out << text;
-    out.flush();
-    if (!out) throw std::runtime_error(fmt::format("{}: write failed", tmp.string()));
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+    out.close();
+    if (!out) {
+      std::error_code ignored;
+      fs::remove(tmp, ignored);
+      throw std::runtime_error(fmt::format("{}: cannot write", path.string()));
+    }
   }
   fs::rename(tmp, path);
 }

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 
 namespace crackle::io {
 
@@ -27,6 +28,6 @@ class OutputDir {
 };
 
 /// Write text to `path` atomically (temporary file, then rename).
-void write_text_atomic(const std::filesystem::path& path, const std::string& text);
+void write_text_atomic(const std::filesystem::path& path, std::string_view text);
 
 }  // namespace crackle::io

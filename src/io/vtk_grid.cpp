@@ -1,5 +1,7 @@
 #include "io/vtk_grid.hpp"
 
+#include "io/output_dir.hpp"
+
 #include <fmt/format.h>
 #include <fmt/std.h>
 #include <vtkCellArray.h>
@@ -162,21 +164,6 @@ void write_vtu_atomic(vtkUnstructuredGrid* grid, const std::filesystem::path& pa
   std::filesystem::rename(tmp, path);
 }
 
-void write_text_atomic(const std::filesystem::path& path, std::string_view text) {
-  std::filesystem::path tmp = path;
-  tmp += ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    out.close();
-    if (!out) {
-      std::error_code ignored;
-      std::filesystem::remove(tmp, ignored);
-      throw std::runtime_error(fmt::format("cannot write {}", path));
-    }
-  }
-  std::filesystem::rename(tmp, path);
-}
 
 namespace {
 

@@ -71,9 +71,6 @@ void add_time(vtkDataObject* grid, double t, std::uint64_t step, double deflecti
 void write_vtu_atomic(vtkUnstructuredGrid* grid, const std::filesystem::path& path,
                       const VtuOptions& options);
 
-/// Text file, same tmp-then-rename discipline.
-void write_text_atomic(const std::filesystem::path& path, std::string_view text);
-
 /// A ParaView collection: <VTKFile type="Collection"> with one <DataSet timestep= file=>
 /// per entry. Times are written in the shortest form that reads back to the same double.
 std::string pvd_text(std::span<const SeriesEntry> entries);

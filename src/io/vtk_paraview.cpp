@@ -8,6 +8,7 @@
 #include <string_view>
 
 #include "io/vtk_grid.hpp"
+#include "io/output_dir.hpp"
 #include "io/vtk_output.hpp"
 
 namespace crackle::io {
@@ -258,7 +259,7 @@ std::filesystem::path write_paraview_script(const std::filesystem::path& dir,
           options.eps_range > 0.0 ? fmt::format("{}", options.eps_range) : std::string("None"));
   std::filesystem::create_directories(dir);
   std::filesystem::path path = dir / "open_in_paraview.py";
-  detail::write_text_atomic(path, text);
+  io::write_text_atomic(path, text);
   return path;
 }
 

@@ -14,6 +14,7 @@
 #include <utility>
 
 #include "io/vtk_grid.hpp"
+#include "io/output_dir.hpp"
 
 namespace crackle::io {
 
@@ -227,8 +228,8 @@ VtuReport VtuSeries::write(const model::Snapshot& snapshot) {
 
 void VtuSeries::rewrite_index(std::size_t set) const {
   const std::string stem(series_sets[set]);
-  detail::write_text_atomic(dir_ / (stem + ".pvd"), detail::pvd_text(index_[set]));
-  detail::write_text_atomic(dir_ / (stem + ".vtu.series"), detail::series_text(index_[set]));
+  io::write_text_atomic(dir_ / (stem + ".pvd"), detail::pvd_text(index_[set]));
+  io::write_text_atomic(dir_ / (stem + ".vtu.series"), detail::series_text(index_[set]));
 }
 
 }  // namespace crackle::io
