@@ -1,0 +1,1716 @@
+// The analysis pipeline of `crackle analyze` (docs/analysis.md): run folders → samples → pooled
+// densities, fits, bootstrap errors, collapse, D(m), validation table.
+#include "app/analysis_pipeline.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <deque>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <numeric>
+#include <optional>
+#include <set>
+#include <stdexcept>
+#include <thread>
+#include <type_traits>
+
+#include "analysis/bootstrap.hpp"
+#include "analysis/collapse.hpp"
+#include "analysis/events_io.hpp"
+#include "analysis/fit_models.hpp"
+#include "analysis/fit_powerlaw.hpp"
+#include "analysis/force_peak.hpp"
+#include "analysis/histogram.hpp"
+#include "analysis/optimize.hpp"
+#include "analysis/random.hpp"
+#include "scene/scene.hpp"
+
+namespace crackle::app {
+namespace {
+
+namespace fs = std::filesystem;
+namespace an = crackle::analysis;
+using nlohmann::json;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// ------------------------------------------------------------------------------------------
+// Tidy CSV with text and number cells.
+
+std::string cell(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (const char c : s) q += (c == '"') ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+std::string cell(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  return fmt::format("{:.10g}", v);
+}
+template <class I>
+  requires std::is_integral_v<I>
+std::string cell(I v) {
+  return std::to_string(v);
+}
+
+struct Csv {
+  std::vector<std::string> cols;
+  std::vector<std::vector<std::string>> rows;
+  template <class... A>
+  void row(const A&... a) {
+    rows.push_back({cell(a)...});
+    if (rows.back().size() != cols.size()) throw std::logic_error("Csv::row: width differs from the header");
+  }
+  void write(const fs::path& p) const {
+    std::ofstream out(p);
+    for (std::size_t i = 0; i < cols.size(); ++i) out << (i ? "," : "") << cols[i];
+    out << "\n";
+    for (const auto& r : rows) {
+      for (std::size_t i = 0; i < r.size(); ++i) out << (i ? "," : "") << r[i];
+      out << "\n";
+    }
+    if (!out) throw std::runtime_error(p.string() + ": write failed");
+  }
+};
+
+/// A JSON number, or null when not finite (JSON has no NaN).
+json jnum(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+double mean_of(const std::vector<double>& v) {
+  if (v.empty()) return kNaN;
+  return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+}
+double sd_of(const std::vector<double>& v) {
+  if (v.size() < 2) return kNaN;
+  const double mu = mean_of(v);
+  double s = 0.0;
+  for (const double x : v) s += (x - mu) * (x - mu);
+  return std::sqrt(s / static_cast<double>(v.size() - 1));
+}
+template <class T>
+double mean_int(const std::vector<T>& v) {
+  if (v.empty()) return kNaN;
+  double s = 0.0;
+  for (const auto x : v) s += static_cast<double>(x);
+  return s / static_cast<double>(v.size());
+}
+
+std::string m_label(double m) { return fmt::format("{:g}", m); }
+
+// ------------------------------------------------------------------------------------------
+// Groups, pools, strata.
+
+using Strata = std::vector<std::vector<const RunData*>>;  ///< one stratum per (limit, m) group
+
+struct Group {
+  std::string limit;
+  double m = 0.0;
+  std::vector<const RunData*> runs;
+  std::int64_t support = 0;  ///< max N over the runs: the support 1..N of Δ, l_CTJ, l_nucl
+  double N_mean = 0.0, L_mean = 0.0, Lc_mean = 0.0;
+};
+
+template <class T, class Member>
+std::vector<T> pooled(const Strata& s, Member member) {
+  std::vector<T> out;
+  for (const auto& st : s)
+    for (const RunData* r : st) {
+      const auto& v = member(*r);
+      out.insert(out.end(), v.begin(), v.end());
+    }
+  return out;
+}
+std::size_t run_count(const Strata& s) {
+  std::size_t n = 0;
+  for (const auto& st : s) n += st.size();
+  return n;
+}
+
+// ------------------------------------------------------------------------------------------
+// Stratified bootstrap over runs (each stratum resampled with replacement), in threads.
+// Deterministic: replicate b draws from Rng(seed, b) whatever the thread count.
+
+using Estimator = std::function<std::vector<double>(const Strata&)>;
+
+struct Boot {
+  std::vector<double> est, sd;
+  std::size_t ok = 0, failed = 0;
+  std::string error;  ///< the estimator failed on the original runs
+};
+
+std::uint64_t name_hash(const std::string& s) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (const char c : s) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ULL;
+  return h;
+}
+
+Boot bootstrap(const Strata& strata, const Estimator& est, std::size_t n_params, std::size_t B, std::uint64_t seed,
+               unsigned threads) {
+  Boot res;
+  try {
+    res.est = est(strata);
+  } catch (const std::exception& e) {
+    res.error = e.what();
+    return res;
+  }
+  res.sd.assign(n_params, kNaN);
+  // Resampling needs a stratum with two runs at least; otherwise every replicate is the original.
+  const bool any = std::any_of(strata.begin(), strata.end(), [](const auto& st) { return st.size() >= 2; });
+  if (B == 0 || !any) return res;
+  std::vector<std::optional<std::vector<double>>> reps(B);
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    for (std::size_t b = next++; b < B; b = next++) {
+      an::Rng rng(seed, b);
+      Strata s(strata.size());
+      for (std::size_t i = 0; i < strata.size(); ++i)
+        for (std::size_t k = 0; k < strata[i].size(); ++k) s[i].push_back(strata[i][rng.index(strata[i].size())]);
+      try {
+        reps[b] = est(s);
+      } catch (const std::exception&) {
+        reps[b].reset();
+      }
+    }
+  };
+  const unsigned nt = std::max(1u, std::min<unsigned>(threads, static_cast<unsigned>(B)));
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < nt; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  for (std::size_t p = 0; p < n_params; ++p) {
+    std::vector<double> v;
+    for (const auto& r : reps)
+      if (r && p < r->size() && std::isfinite((*r)[p])) v.push_back((*r)[p]);
+    res.sd[p] = sd_of(v);
+  }
+  for (const auto& r : reps) (r ? res.ok : res.failed) += 1;
+  return res;
+}
+
+// ------------------------------------------------------------------------------------------
+// Fit records: one per (limit, pool, observable, model, method).
+
+struct FitRecord {
+  std::string limit, pool;  ///< pool: "m" (one group), "high", "low", "all" (several m), "limit" (across m)
+  double m = kNaN;
+  std::string observable, model, method;
+  std::vector<std::string> names;
+  std::vector<double> values, se_fit, se_boot;
+  double n = kNaN, log_likelihood = kNaN;
+  std::size_t runs = 0, boot_ok = 0, boot_failed = 0;
+  std::string status = "ok";
+  json extra = json::object();
+
+  [[nodiscard]] double value(const std::string& name) const {
+    for (std::size_t i = 0; i < names.size(); ++i)
+      if (names[i] == name) return values[i];
+    return kNaN;
+  }
+  [[nodiscard]] double boot(const std::string& name) const {
+    for (std::size_t i = 0; i < names.size(); ++i)
+      if (names[i] == name) return se_boot[i];
+    return kNaN;
+  }
+};
+
+struct FitMeta {
+  std::string limit, pool;
+  double m;
+  std::string observable, model, method;
+};
+
+/// Parameters that ended at the edge of the optimiser's search domain (or beyond any scale the
+/// data can resolve) carry no information: they are listed in extra["degenerate"] with the reason,
+/// and the validation table does not quote them as results. The limits are those of the fits in
+/// src/analysis/fit_models.cpp (τ ∈ (−20, 20), δ ∈ (10⁻³, 50), γ ∈ (−10, 30), μ ∈ [0.01, 10]).
+void flag_degenerate(FitRecord& f) {
+  json deg = json::object();
+  auto check = [&](const std::string& name, double lo, double hi, const char* why) {
+    const double v = f.value(name);
+    if (std::isfinite(v) && (v <= lo || v >= hi)) deg[name] = fmt::format("{} = {:.4g} {}", name, v, why);
+    if (!std::isfinite(v) && std::find(f.names.begin(), f.names.end(), name) != f.names.end())
+      deg[name] = fmt::format("{} is not finite", name);
+  };
+  const std::string& mo = f.model;
+  if (mo == "powerlaw_stretched_cutoff" || mo == "powerlaw_exp_cutoff" || mo == "powerlaw_stretched_cutoff_shared") {
+    if (f.observable == "waiting_time")  // τ ≪ 0 with δ → 0 mimics a hump: not a decaying power law
+      check("tau", -5.0, 19.5, "(τ < −5: a hump, not a decaying power law; or at the bound 20)");
+    else
+      check("tau", -19.5, 19.5, "(at the search bound ±20)");
+    if (mo != "powerlaw_exp_cutoff") check("delta", 2e-3, 49.0, "(at the search bound (0.001, 50))");
+    check("b", 1e-3, 1e8, "(cutoff beyond any resolvable scale)");
+    check("a", 0.0, 1e300, "(normalisation out of range)");
+  } else if (mo == "mixture_powerlaw_exp") {
+    check("gamma", -9.5, 29.5, "(at the search bound (−10, 30))");
+    check("b", 1.1e-3, 1e6, "(at the search bound)");
+  } else if (mo == "powerlaw_bounded") {
+    check("tau", -19.5, 49.5, "(at the search bound)");
+  } else if (mo == "gamma_truncated") {
+    check("k", 1e-6, 1e6, "(shape → 0 or ∞)");
+  } else if (mo == "offset_powerlaw") {
+    check("mu", 0.0101, 9.99, "(at the search bound [0.01, 10])");
+  } else if (mo == "collapse") {
+    check("f_tau", -19.5, 19.5, "(at the search bound ±20)");
+    check("f_delta", 2e-3, 49.0, "(at the search bound (0.001, 50))");
+    check("f_b", 1e-6, 1e8, "(cutoff beyond any resolvable scale)");
+    check("f_a", 0.0, 1e300, "(normalisation out of range)");
+    check("alpha", -20.0, 20.0, "(no collapse)");
+  }
+  if (f.observable == "damage_profile") {
+    check("r0", 1e-4, 100.0, "(L_c units: beyond the bar or below one beam)");
+    check("rho", -15.0, 15.0, "(runaway exponent)");
+    if (!deg.empty()) {  // no interior optimum: none of the parameters means anything
+      const std::string why = deg.begin().value().get<std::string>();
+      for (const auto& nm : f.names)
+        if (!deg.contains(nm)) deg[nm] = "fit degenerate (" + why + ")";
+    }
+  }
+  if (!deg.empty()) f.extra["degenerate"] = deg;
+}
+
+/// Runs an estimator returning [p_0..p_{k−1}, se_0..se_{k−1}, n, logL] with the bootstrap over runs.
+FitRecord make_fit(const FitMeta& meta, const std::vector<std::string>& names, const Strata& strata,
+                   const Estimator& est, const PipelineOptions& opt, unsigned threads) {
+  FitRecord f;
+  f.limit = meta.limit;
+  f.pool = meta.pool;
+  f.m = meta.m;
+  f.observable = meta.observable;
+  f.model = meta.model;
+  f.method = meta.method;
+  f.names = names;
+  f.runs = run_count(strata);
+  const std::size_t k = names.size();
+  const std::uint64_t seed =
+      opt.seed ^ name_hash(meta.limit + "|" + meta.pool + "|" + m_label(meta.m) + "|" + meta.observable + "|" +
+                           meta.model + "|" + meta.method);
+  const Boot b = bootstrap(strata, est, k, opt.bootstrap, seed, threads);
+  f.values.assign(k, kNaN);
+  f.se_fit.assign(k, kNaN);
+  f.se_boot.assign(k, kNaN);
+  if (!b.error.empty()) {
+    f.status = "failed: " + b.error;
+    return f;
+  }
+  for (std::size_t i = 0; i < k; ++i) {
+    f.values[i] = b.est[i];
+    if (b.est.size() >= 2 * k) f.se_fit[i] = b.est[k + i];
+    f.se_boot[i] = b.sd[i];
+  }
+  if (b.est.size() >= 2 * k + 2) {
+    f.n = b.est[2 * k];
+    f.log_likelihood = b.est[2 * k + 1];
+  }
+  f.boot_ok = b.ok;
+  f.boot_failed = b.failed;
+  flag_degenerate(f);
+  return f;
+}
+
+json fit_json(const FitRecord& f) {
+  json params = json::object();
+  for (std::size_t i = 0; i < f.names.size(); ++i)
+    params[f.names[i]] = {{"value", jnum(f.values[i])}, {"se_fit", jnum(f.se_fit[i])}, {"se_boot", jnum(f.se_boot[i])}};
+  json j = {{"limit", f.limit}, {"pool", f.pool}, {"m", jnum(f.m)}, {"observable", f.observable},
+            {"model", f.model}, {"method", f.method}, {"params", params}, {"n", jnum(f.n)},
+            {"log_likelihood", jnum(f.log_likelihood)}, {"runs", f.runs}, {"bootstrap_ok", f.boot_ok},
+            {"bootstrap_failed", f.boot_failed}, {"status", f.status}};
+  if (!f.extra.empty()) j["extra"] = f.extra;
+  return j;
+}
+
+// ------------------------------------------------------------------------------------------
+// Model curves (evaluated here so the figure scripts only draw).
+
+struct Curves {
+  Csv csv{{"limit", "pool", "m", "observable", "model", "method", "x", "y", "x_frac", "y_frac"}, {}};
+  void add(const FitRecord& f, const std::vector<double>& x, const std::function<double(double)>& y, double scale) {
+    if (f.status != "ok") return;
+    for (const double xi : x) {
+      const double yi = y(xi);
+      if (!std::isfinite(yi)) continue;
+      csv.row(f.limit, f.pool, f.m, f.observable, f.model, f.method, xi, yi, xi / scale, yi * scale);
+    }
+  }
+};
+
+std::vector<double> int_grid(std::int64_t lo, std::int64_t hi) {
+  std::vector<double> g;
+  for (std::int64_t k = lo; k <= hi; ++k) g.push_back(static_cast<double>(k));
+  return g;
+}
+std::vector<double> log_grid(double lo, double hi, std::size_t n = 200) {
+  std::vector<double> g;
+  if (!(lo > 0.0) || !(hi > lo)) return g;
+  for (std::size_t i = 0; i < n; ++i)
+    g.push_back(lo * std::pow(hi / lo, static_cast<double>(i) / static_cast<double>(n - 1)));
+  return g;
+}
+
+// ------------------------------------------------------------------------------------------
+// Histograms.
+
+struct HistTable {
+  Csv csv{{"limit", "pool", "m", "variant", "bin_lo", "bin_hi", "x", "x_mean", "width", "count", "n_total", "density",
+           "error", "x_frac", "density_frac"},
+          {}};
+  /// `scale` converts lengths in beams to fractions of the cross-section (x/N, density·N).
+  void add(const std::string& limit, const std::string& pool, double m, const std::string& variant,
+           const an::Histogram& h, double scale = 1.0) {
+    for (std::size_t k = 0; k < h.size(); ++k)
+      csv.row(limit, pool, m, variant, h.edges[k], h.edges[k + 1], h.center[k], h.mean[k], h.width[k], h.counts[k],
+              h.n_total, h.density[k], h.error[k], h.center[k] / scale, h.density[k] * scale);
+  }
+};
+
+// ------------------------------------------------------------------------------------------
+// The joint burst-size fit: shared (τ, δ), one cutoff b_m per m, on the supports 1..N_m
+// (docs/statistics.md §6.1). The slope of ln b_m against ln Δ̄_m is a likelihood-based α.
+
+struct JointFit {
+  double tau = kNaN, delta = kNaN, alpha_b = kNaN, ll = kNaN;
+  std::vector<double> b;
+};
+
+JointFit fit_joint_cutoff(const std::vector<std::vector<std::int64_t>>& samples, const std::vector<std::int64_t>& support,
+                          const std::vector<double>& tau0, const std::vector<double>& delta0,
+                          const std::vector<double>& b0) {
+  const std::size_t M = samples.size();
+  struct Counts {
+    std::vector<double> c;
+    double n = 0, s1 = 0, mean = 0;
+  };
+  std::vector<Counts> cs(M);
+  for (std::size_t i = 0; i < M; ++i) {
+    cs[i].c.assign(static_cast<std::size_t>(support[i]) + 1, 0.0);
+    for (const auto v : samples[i])
+      if (v >= 1 && v <= support[i]) {
+        cs[i].c[static_cast<std::size_t>(v)] += 1.0;
+        cs[i].n += 1.0;
+        cs[i].s1 += std::log(static_cast<double>(v));
+        cs[i].mean += static_cast<double>(v);
+      }
+    if (cs[i].n < 3) throw std::invalid_argument("joint fit: < 3 bursts at one m");
+    cs[i].mean /= cs[i].n;
+  }
+  const an::Objective nll = [&](const std::vector<double>& p) {
+    const double tau = p[0], d = std::exp(p[1]);
+    if (!(tau > -20.0 && tau < 20.0) || !(d > 1e-3 && d < 50.0)) return std::numeric_limits<double>::infinity();
+    double s = 0.0;
+    for (std::size_t i = 0; i < M; ++i) {
+      const double b = std::exp(p[2 + i]);
+      double t = 0.0;
+      for (std::size_t k = 1; k < cs[i].c.size(); ++k)
+        if (cs[i].c[k] > 0.0) t += cs[i].c[k] * std::pow(static_cast<double>(k) / b, d);
+      s += cs[i].n * an::log_norm_cutoff_int(tau, b, d, 1, support[i]) + tau * cs[i].s1 + t;
+    }
+    return s;
+  };
+  std::vector<std::vector<double>> starts;
+  const double tm = mean_of(tau0), dm = std::isfinite(mean_of(delta0)) ? mean_of(delta0) : 1.0;
+  for (const double dt : {0.0, -0.3, 0.3}) {
+    std::vector<double> s{std::isfinite(tm) ? tm + dt : 1.0 + dt, std::log(std::clamp(dm, 0.05, 20.0))};
+    for (std::size_t i = 0; i < M; ++i) {
+      const double b = (i < b0.size() && std::isfinite(b0[i]) && b0[i] > 0) ? b0[i] : cs[i].mean;
+      s.push_back(std::log(std::clamp(b, 1e-3, 1e7)));
+    }
+    starts.push_back(s);
+  }
+  std::vector<double> step(2 + M, 0.3);
+  step[0] = 0.2;
+  an::NelderMeadOptions nm;
+  nm.max_evals = 40000;
+  const an::MinResult r = an::multistart(nll, starts, step, nm);
+  JointFit j;
+  j.tau = r.x[0];
+  j.delta = std::exp(r.x[1]);
+  j.ll = -r.f;
+  for (std::size_t i = 0; i < M; ++i) j.b.push_back(std::exp(r.x[2 + i]));
+  if (M >= 2) {
+    std::vector<double> X, Y;
+    for (std::size_t i = 0; i < M; ++i) {
+      X.push_back(std::log(cs[i].mean));
+      Y.push_back(std::log(j.b[i]));
+    }
+    const double mx = mean_of(X), my = mean_of(Y);
+    double sxy = 0.0, sxx = 0.0;
+    for (std::size_t i = 0; i < M; ++i) {
+      sxy += (X[i] - mx) * (Y[i] - my);
+      sxx += (X[i] - mx) * (X[i] - mx);
+    }
+    j.alpha_b = sxx > 0 ? sxy / sxx : kNaN;
+  }
+  return j;
+}
+
+// ------------------------------------------------------------------------------------------
+// The paper's f on the continuous support [T_min, ∞) for waiting times, with the normaliser by
+// quadrature. analysis::fit_cutoff_cont uses Z = (b^{1−τ}/δ) Γ((1−τ)/δ, (T_min/b)^δ), and
+// analysis::log_upper_gamma loses all accuracy for 0 < s ≪ 1 with x < s + 1 (lgamma(s) +
+// log1p(−P(s, x)) cancels; near s = 1e−12 it is off by 5e−4 and at smaller s it reaches −∞), so
+// the optimiser finds spurious optima at τ → 1⁺ (seen on the CI ensemble: log L = −148 reported,
+// −778 true). Here Z = ∫ exp((1−τ)u − e^{δ(u − ln b)}) du over u = ln x ≥ ln T_min, by Simpson's
+// rule on a grid fine in u, which is smooth in (τ, b, δ) everywhere.
+
+}  // namespace
+double log_norm_cutoff_quad(double tau, double lb, double d, double lxmin) {
+  // Exponent φ(u) = (1−τ)u − e^{δ(u − ln b)}; its slope λ = (1−τ) − δ e^{δ(u − ln b)} sets the
+  // panel width h = 0.15/max(1, |λ|) of composite Simpson (halved until the far end obeys it too),
+  // so (λh)^4/180 < 3e−6 per panel: |Δ ln Z| < 1e−4 against the closed form where that is exact. The
+  // integral ends where y = (x/b)^δ reaches max(90, 3y* + 60), y* = (1−τ)/δ the maximum of the
+  // integrand in y: the left-out tail is below e^−40 of the peak.
+  const double yend = std::max(90.0, 3.0 * (1.0 - tau) / d + 60.0);
+  const double uhi = std::max(lxmin + 0.5, lb + std::log(yend) / d);
+  auto phi = [&](double u) { return (1.0 - tau) * u - std::exp(d * (u - lb)); };
+  double ref = phi(lxmin), sum = 0.0;  // Σ of panel integrals, in units of e^ref
+  auto add = [&](double e, double w) {
+    if (e > ref) {
+      sum *= std::exp(ref - e);
+      ref = e;
+    }
+    sum += w * std::exp(e - ref);
+  };
+  double u = lxmin;
+  for (int panel = 0; panel < 200000 && u < uhi; ++panel) {
+    auto width = [&](double v) { return 0.15 / std::max(1.0, std::abs((1.0 - tau) - d * std::exp(d * (v - lb)))); };
+    double h = width(u);
+    for (int k = 0; k < 40 && width(u + 2.0 * h) < h; ++k) h *= 0.5;  // the slope at the far end too
+    h = std::min(h, 0.5 * (uhi - u));
+    const double e0 = phi(u), e1 = phi(u + h), e2 = phi(u + 2.0 * h);
+    add(e0, h / 3.0);
+    add(e1, 4.0 * h / 3.0);
+    add(e2, h / 3.0);
+    u += 2.0 * h;
+    if (uhi - u < 1e-9) break;
+    // Past the maximum and e^−45 below it: the rest adds nothing (and the slope there is steep).
+    if (e2 < ref - 45.0 && (1.0 - tau) - d * std::exp(d * (u - lb)) < 0.0) break;
+  }
+  return ref + std::log(sum);
+}
+
+/// MLE of f(x) ∝ x^{−τ} e^{−(x/b)^δ} on x ≥ xmin (fixed_delta: δ fixed, e.g. 1). Same
+/// parametrisation, bounds and starts as analysis::fit_cutoff_cont; errors from the Hessian.
+an::CutoffFit fit_cutoff_cont_quad(const std::vector<double>& x, double xmin, std::optional<double> fixed_delta,
+                                   const std::vector<double>* start) {
+  std::vector<double> lx;
+  for (const double v : x)
+    if (v >= xmin && v > 0.0) lx.push_back(std::log(v));
+  if (lx.size() < 3) throw std::invalid_argument("waiting-time fit: < 3 samples ≥ T_min");
+  const double n = static_cast<double>(lx.size()), lxmin = std::log(xmin);
+  double s1 = 0.0, mean = 0.0;
+  for (const double v : lx) {
+    s1 += v;
+    mean += std::exp(v) / n;
+  }
+  const bool fd = fixed_delta.has_value();
+  const an::Objective f = [&](const std::vector<double>& p) {
+    const double tau = p[0], lb = p[1], d = fd ? *fixed_delta : std::exp(p[2]);
+    if (!(d > 1e-3 && d < 50.0) || !(tau > -20.0 && tau < 20.0) || !(std::abs(lb) < 700.0))
+      return std::numeric_limits<double>::infinity();
+    double t = 0.0;
+    for (const double v : lx) t += std::exp(d * (v - lb));
+    return n * log_norm_cutoff_quad(tau, lb, d, lxmin) + tau * s1 + t;
+  };
+  std::vector<std::vector<double>> starts;
+  if (start && start->size() == (fd ? 2u : 3u)) {
+    // Warm start (bootstrap replicates): the original optimum and one step away from it.
+    starts.push_back(*start);
+    auto s2 = *start;
+    s2[0] += 0.3;
+    starts.push_back(s2);
+  } else {
+    for (const double t : {0.5, 1.5, 2.5})
+      for (const double bs : {0.3, 1.0, 3.0})
+        for (const double d : {0.7, 1.5}) {
+          if (fd && d != 0.7) continue;
+          std::vector<double> st{t, std::log(mean * bs)};
+          if (!fd) st.push_back(std::log(d));
+          starts.push_back(st);
+        }
+  }
+  const std::vector<double> step = fd ? std::vector<double>{0.3, 0.5} : std::vector<double>{0.3, 0.5, 0.3};
+  const an::MinResult r = an::multistart(f, starts, step);
+  an::CutoffFit out;
+  out.tau = r.x[0];
+  out.b = std::exp(r.x[1]);
+  out.delta = fd ? *fixed_delta : std::exp(r.x[2]);
+  out.log_likelihood = -r.f;
+  out.n = lx.size();
+  out.converged = r.converged;
+  out.a = std::exp(-log_norm_cutoff_quad(out.tau, r.x[1], out.delta, lxmin));
+  const auto C = an::invert(an::numerical_hessian(f, r.x, 1e-4));
+  auto se = [&](std::size_t i) { return (!C.empty() && C[i][i] > 0.0) ? std::sqrt(C[i][i]) : kNaN; };
+  out.se_tau = se(0);
+  out.se_b = out.b * se(1);
+  out.se_delta = fd ? 0.0 : out.delta * se(2);
+  return out;
+}
+
+namespace {
+
+// ------------------------------------------------------------------------------------------
+// Per-run reduction.
+
+std::string scene_signature(scene::SceneDef d) {
+  d.breaking.seed = 0;
+  d.specimen.seed = 0;
+  d.breaking.m = 1.0;
+  d.run.name = "run";
+  d.run.threads = 0;
+  d.run.progress_every = 0;
+  d.output = scene::OutputDef{};
+  d.render = scene::RenderDef{};
+  d.source.clear();
+  return scene::to_toml(d);
+}
+
+/// Heights of ranks 0..N−1 from the breaks (every rank breaks once in a complete run); a rank
+/// that never broke gets the interpolation of its neighbours, and the result is made increasing.
+std::vector<double> rank_heights(const std::vector<model::BreakEvent>& ev, std::size_t N, double L_c) {
+  std::vector<double> h(N, kNaN);
+  for (const auto& e : ev)
+    if (e.rank < N) h[e.rank] = e.y;
+  for (std::size_t i = 0; i < N; ++i) {
+    if (std::isfinite(h[i])) continue;
+    std::size_t lo = i, hi = i;
+    while (lo > 0 && !std::isfinite(h[lo])) --lo;
+    while (hi + 1 < N && !std::isfinite(h[hi])) ++hi;
+    const double ylo = std::isfinite(h[lo]) ? h[lo] : 0.0, yhi = std::isfinite(h[hi]) ? h[hi] : L_c;
+    const double ilo = std::isfinite(h[lo]) ? static_cast<double>(lo) : -1.0;
+    const double ihi = std::isfinite(h[hi]) ? static_cast<double>(hi) : static_cast<double>(N);
+    h[i] = ylo + (yhi - ylo) * (static_cast<double>(i) - ilo) / (ihi - ilo);
+  }
+  for (std::size_t i = 1; i < N; ++i) h[i] = std::max(h[i], h[i - 1] + 1e-9);
+  return h;
+}
+
+json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  if (!in) throw std::runtime_error(p.string() + ": cannot read");
+  json j;
+  in >> j;
+  return j;
+}
+
+}  // namespace
+
+std::string limit_of_lambda_eps(double lambda_eps) { return lambda_eps < 1.0 ? "stretching" : "bending"; }
+
+std::vector<fs::path> find_run_dirs(const fs::path& root, const fs::path& exclude) {
+  auto is_run = [](const fs::path& d) {
+    return fs::exists(d / "summary.json") && fs::exists(d / "scene.toml") && fs::exists(d / "events.csv") &&
+           fs::exists(d / "force.csv");
+  };
+  std::vector<fs::path> out;
+  if (!fs::is_directory(root)) throw std::runtime_error(root.string() + ": not a folder");
+  std::error_code ec;
+  const fs::path ex = exclude.empty() ? fs::path() : fs::weakly_canonical(exclude, ec);
+  if (is_run(root)) return {root};
+  for (auto it = fs::recursive_directory_iterator(root, fs::directory_options::skip_permission_denied);
+       it != fs::recursive_directory_iterator(); ++it) {
+    if (!it->is_directory()) continue;
+    const fs::path p = it->path();
+    const std::string name = p.filename().string();
+    if (name.size() > 8 && name.ends_with(".partial")) {
+      it.disable_recursion_pending();
+      continue;
+    }
+    if (!ex.empty() && fs::weakly_canonical(p, ec) == ex) {
+      it.disable_recursion_pending();
+      continue;
+    }
+    if (is_run(p)) {
+      out.push_back(p);
+      it.disable_recursion_pending();
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+RunData load_run(const fs::path& dir, const fs::path& root, std::size_t curve_points) {
+  RunData r;
+  r.dir = dir;
+  r.rel = fs::relative(dir, root).generic_string();
+  if (r.rel.empty() || r.rel == ".") r.rel = dir.filename().string();
+  const scene::SceneDef def = scene::load_scene(dir / "scene.toml");
+  r.limit = limit_of_lambda_eps(def.breaking.lambda_eps);
+  r.m = def.breaking.m;
+  r.seed = def.breaking.seed;
+  r.specimen_seed = def.specimen.seed;
+  r.signature = scene_signature(def);
+  r.v0 = def.plates.speed;
+  r.scheme = def.integrator.scheme;
+  r.L = def.specimen.length;
+  r.L_c = def.specimen.height;
+  const json s = read_json(dir / "summary.json");
+  if (!s.contains("specimen") || !s["specimen"].contains("breakable_beams") || !s.contains("dt"))
+    throw std::runtime_error((dir / "summary.json").string() + ": no specimen.breakable_beams or dt");
+  r.N = s["specimen"]["breakable_beams"].get<std::size_t>();
+  if (s["specimen"].contains("L_c")) r.L_c = s["specimen"]["L_c"].get<double>();
+  if (s["specimen"].contains("L")) r.L = s["specimen"]["L"].get<double>();
+  r.dt = s["dt"].get<double>();
+  r.steps = s.value("steps", std::uint64_t{0});
+  r.multi_break_steps_summary = s.contains("multi_break_steps") ? s["multi_break_steps"].get<long>() : -1;
+  r.t_corr = def.analysis.t_corr_steps * r.dt;
+  if (r.N == 0) throw std::runtime_error(dir.string() + ": no weak-line beams");
+
+  const auto ev = an::time_ordered(an::read_events_csv((dir / "events.csv").string()));
+  r.breaks = ev.size();
+  r.t_tot = ev.empty() ? 0.0 : ev.back().t;
+  for (std::size_t i = 0; i < ev.size();) {
+    std::size_t j = i;
+    while (j < ev.size() && ev[j].step == ev[i].step) ++j;
+    ++r.break_steps;
+    if (j - i > 1) {
+      ++r.multi_break_steps;
+      r.breaks_in_multi_steps += static_cast<long>(j - i);
+    }
+    i = j;
+  }
+  const auto bursts = an::find_bursts(ev, r.t_corr);
+  const auto keep = an::coherence_mask(bursts, def.analysis.coherence, 1.0);
+  r.bursts = bursts.size();
+  r.bursts_removed = static_cast<std::size_t>(std::count(keep.begin(), keep.end(), false));
+  r.sizes = an::burst_sizes(bursts, keep);
+  r.sizes_all = an::burst_sizes(bursts);
+  r.waiting = an::waiting_times(bursts, an::WaitingRule::end_to_start);
+  r.waiting_ss = an::waiting_times(bursts, an::WaitingRule::start_to_start);
+  r.waiting_filtered = an::waiting_times(bursts, an::WaitingRule::end_to_start, keep);
+  r.series = an::burst_time_series(bursts, keep);
+
+  const auto force = an::read_force_csv((dir / "force.csv").string());
+  if (force.size() > 2) {
+    const auto peak = an::force_peak(force, static_cast<std::size_t>(def.analysis.smooth_window));
+    r.has_peak = true;
+    r.t_peak = peak.t;
+    r.F_peak = peak.force;
+    r.D = an::damage_at(ev, peak.t, r.N);
+    std::vector<double> f;
+    for (const auto& x : force) f.push_back(x.f_elastic);
+    const auto sm = an::moving_average(f, peak.window);
+    r.F_max_raw = *std::max_element(f.begin(), f.end());
+    const std::size_t stride = std::max<std::size_t>(1, (force.size() + curve_points - 1) / std::max<std::size_t>(1, curve_points));
+    for (std::size_t i = 0; i < force.size(); i += stride) {
+      r.force_t.push_back(force[i].t);
+      r.force_f.push_back(f[i]);
+      r.force_smooth.push_back(sm[i]);
+    }
+  }
+
+  an::CrackTipOptions co;
+  co.n_beams = r.N;
+  co.heights = rank_heights(ev, r.N, r.L_c);
+  co.L_c = r.L_c;
+  co.window_lo = def.analysis.nucl_window_lo;
+  co.window_hi = def.analysis.nucl_window_hi;
+  co.profile_at = 0.5;
+  const auto hist = an::replay_crack(ev, co);
+  r.ctj = hist.jump_lengths();
+  r.nucl = hist.nucleation_lengths(false);
+  r.nucl_tip = hist.nucleation_lengths(true);
+  r.profile = hist.profile;
+  if (r.profile.taken)
+    for (std::size_t i = r.profile.broken.size(); i-- > 0;)
+      if (r.profile.broken[i]) {
+        r.fpz_at_profile = static_cast<double>(i + 1);
+        break;
+      }
+  return r;
+}
+
+namespace {
+
+// ------------------------------------------------------------------------------------------
+// The analysis proper.
+
+struct Output {
+  std::deque<FitRecord> fits;  ///< a deque: references stay valid while fits are added
+  Curves curves;
+  HistTable burst_size, waiting, ctj, nucl;
+  Csv collapse_pts{{"limit", "m", "x", "y", "dy_log", "count"}, {}};
+  Csv profile{{"limit", "m", "r", "r_over_Lc", "broken", "runs", "d", "se"}, {}};
+  Csv dvm{{"limit", "m", "runs", "D_mean", "D_sd", "D_se", "D_sigma_run"}, {}};
+  json limits = json::object();
+  std::vector<std::string> warnings;
+
+  const FitRecord* find(const std::string& limit, const std::string& pool, double m, const std::string& obs,
+                        const std::string& model, const std::string& method) const {
+    for (const auto& f : fits)
+      if (f.limit == limit && f.pool == pool && f.observable == obs && f.model == model && f.method == method &&
+          (pool != "m" || f.m == m))
+        return &f;
+    return nullptr;
+  }
+};
+
+/// σ of one run's D for the D(m) fit: the run-to-run standard deviation within its m, floored at
+/// one beam (1/N) so a single run or identical runs do not get infinite weight. Fitting the
+/// per-run values with this σ gives the same (B, A, μ) as fitting the per-m means with σ/√M, and
+/// works with three values of m (the fit needs four points).
+double d_sigma(const std::vector<double>& D, double N) {
+  const double sd = D.size() >= 2 ? sd_of(D) : kNaN;
+  return std::isfinite(sd) ? std::max(sd, 1.0 / N) : 1.0 / N;
+}
+
+std::vector<double> d_of_runs(const std::vector<const RunData*>& runs) {
+  std::vector<double> D;
+  for (const RunData* r : runs)
+    if (r->has_peak) D.push_back(r->D);
+  return D;
+}
+
+struct Analysis {
+  Analysis(const PipelineOptions& o, unsigned t) : opt(o), nob(o), threads(t) { nob.bootstrap = 0; }
+  const PipelineOptions& opt;
+  PipelineOptions nob;  ///< the same without bootstrap (least-squares fits, kept only for comparison)
+  unsigned threads;
+  std::vector<Group> groups;
+  Output out;
+
+  FitRecord& add(FitRecord f) {
+    out.fits.push_back(std::move(f));
+    return out.fits.back();
+  }
+
+  // ---- per group
+  void group_fits(const Group& g) {
+    const Strata S{g.runs};
+    const std::int64_t N = g.support;
+    const double scale = g.N_mean;
+    const std::string lim = g.limit;
+    auto meta = [&](const char* obs, const char* model, const char* method) {
+      return FitMeta{lim, "m", g.m, obs, model, method};
+    };
+    auto cutoff_vec = [](const an::CutoffFit& f) {
+      return std::vector<double>{f.tau, f.b, f.delta, f.a, f.se_tau, f.se_b, f.se_delta, kNaN,
+                                 static_cast<double>(f.n), f.log_likelihood};
+    };
+    auto sizes = [](const RunData& r) -> const std::vector<std::int64_t>& { return r.sizes; };
+    auto sizes_all = [](const RunData& r) -> const std::vector<std::int64_t>& { return r.sizes_all; };
+
+    // Burst size Δ (coherence-filtered): MLE of f on 1..N; the paper's LSQ on log bins beside it.
+    {
+      const auto x = pooled<std::int64_t>(S, sizes);
+      const auto xa = pooled<std::int64_t>(S, sizes_all);
+      if (!x.empty()) out.burst_size.add(lim, "m", g.m, "filtered", an::log_bins_int(x, opt.bins_per_decade, 1, N));
+      if (!xa.empty()) out.burst_size.add(lim, "m", g.m, "unfiltered", an::log_bins_int(xa, opt.bins_per_decade, 1, N));
+      auto& f = add(make_fit(meta("burst_size", "powerlaw_stretched_cutoff", "mle"), {"tau", "b", "delta", "a"}, S,
+                             [=](const Strata& s) { return cutoff_vec(an::fit_cutoff_int(pooled<std::int64_t>(s, sizes), 1, N)); },
+                             opt, threads));
+      out.curves.add(f, int_grid(1, N), [t = f.value("tau"), b = f.value("b"), d = f.value("delta"), a = f.value("a")](double k) {
+        return a * std::pow(k, -t) * std::exp(-std::pow(k / b, d));
+      }, 1.0);
+      FitRecord l = make_fit(meta("burst_size", "powerlaw_stretched_cutoff", "lsq_logbins"), {"tau", "b", "delta", "a"}, S,
+                             [=, this](const Strata& s) {
+                               return cutoff_vec(an::fit_cutoff_logbins(an::log_bins_int(pooled<std::int64_t>(s, sizes), opt.bins_per_decade, 1, N)));
+                             },
+                             nob, threads);
+      auto& lr = add(std::move(l));
+      out.curves.add(lr, log_grid(1.0, static_cast<double>(N)), [t = lr.value("tau"), b = lr.value("b"), d = lr.value("delta"), a = lr.value("a")](double k) {
+        return a * std::pow(k, -t) * std::exp(-std::pow(k / b, d));
+      }, 1.0);
+    }
+
+    // Waiting times T (end-to-start on the unfiltered sequence), T ≥ T_min.
+    {
+      double tmin = 0.0;
+      for (const RunData* r : g.runs) tmin = std::max(tmin, r->t_corr);
+      tmin *= std::max(1.0, opt.t_min_factor);
+      auto wt = [](const RunData& r) -> const std::vector<double>& { return r.waiting; };
+      auto wss = [](const RunData& r) -> const std::vector<double>& { return r.waiting_ss; };
+      auto wf = [](const RunData& r) -> const std::vector<double>& { return r.waiting_filtered; };
+      const auto T = pooled<double>(S, wt);
+      if (!T.empty()) out.waiting.add(lim, "m", g.m, "end_to_start", an::log_bins(T, opt.bins_per_decade, tmin));
+      if (const auto v = pooled<double>(S, wss); !v.empty())
+        out.waiting.add(lim, "m", g.m, "start_to_start", an::log_bins(v, opt.bins_per_decade, tmin));
+      if (const auto v = pooled<double>(S, wf); !v.empty())
+        out.waiting.add(lim, "m", g.m, "filtered", an::log_bins(v, opt.bins_per_decade, tmin));
+      waiting_fits(lim, "m", g.m, S, tmin);
+    }
+
+    // Crack-tip jumps: the paper's mixture a l^−γ + c e^−l/b, and power law × exponential cutoff.
+    {
+      auto lj = [](const RunData& r) -> const std::vector<std::int64_t>& { return r.ctj; };
+      if (const auto l = pooled<std::int64_t>(S, lj); !l.empty())
+        out.ctj.add(lim, "m", g.m, "all", an::log_bins_int(l, opt.bins_per_decade, 1, N), scale);
+      length_fits(lim, "m", g.m, S, N, scale, "ctj", lj, true);
+    }
+    // Nucleation lengths in the window (from the FPZ top; from the tip kept as a variant).
+    {
+      auto ln = [](const RunData& r) -> const std::vector<std::int64_t>& { return r.nucl; };
+      auto lt = [](const RunData& r) -> const std::vector<std::int64_t>& { return r.nucl_tip; };
+      if (const auto l = pooled<std::int64_t>(S, ln); !l.empty())
+        out.nucl.add(lim, "m", g.m, "from_fpz", an::log_bins_int(l, opt.bins_per_decade, 1, N), scale);
+      if (const auto l = pooled<std::int64_t>(S, lt); !l.empty())
+        out.nucl.add(lim, "m", g.m, "from_tip", an::log_bins_int(l, opt.bins_per_decade, 1, N), scale);
+      length_fits(lim, "m", g.m, S, N, scale, "nucleation", ln, false);
+    }
+    // Damage profile d(r), r in units of L_c (r/N: beams are spread evenly along the line).
+    {
+      std::vector<an::DamageSnapshot> snaps;
+      for (const RunData* r : g.runs)
+        if (r->profile.taken) snaps.push_back(r->profile);
+      if (!snaps.empty()) {
+        const auto p = an::average_damage_profiles(snaps);
+        for (std::size_t i = 0; i < p.r.size(); ++i)
+          out.profile.row(lim, g.m, p.r[i], p.r[i] / scale, p.broken[i], p.runs[i], p.d[i], p.se[i]);
+      }
+      const double mm = g.m;
+      auto& f = add(make_fit(meta("damage_profile", "powerlaw_exp_cutoff", "binomial_mle"), {"A", "rho", "r0", "omega"}, S,
+                             [=](const Strata& s) {
+                               std::vector<an::DamageSnapshot> sn;
+                               for (const RunData* r : s[0])
+                                 if (r->profile.taken) sn.push_back(r->profile);
+                               if (sn.empty()) throw std::invalid_argument("no damage snapshot (crack never reached L_c/2)");
+                               const auto p = an::average_damage_profiles(sn);
+                               std::vector<double> rr;
+                               for (const double v : p.r) rr.push_back(v / scale);
+                               const auto q = an::fit_damage_profile(rr, p.broken, p.runs);
+                               return std::vector<double>{q.A, q.rho, q.r0, q.rho / mm, q.se_A, q.se_rho, q.se_r0,
+                                                          q.se_rho / mm, static_cast<double>(sn.size()), q.log_likelihood};
+                             },
+                             opt, threads));
+      out.curves.add(f, log_grid(1.0 / scale, static_cast<double>(N) / scale),
+                     [A = f.value("A"), rho = f.value("rho"), r0 = f.value("r0")](double r) {
+                       return std::min(1.0, A * std::pow(r, -rho) * std::exp(-r / r0));
+                     },
+                     1.0);
+    }
+  }
+
+  template <class Member>
+  void length_fits(const std::string& lim, const std::string& pool, double m, const Strata& S, std::int64_t N,
+                   double scale, const char* obs, Member member, bool mixture) {
+    FitMeta base{lim, pool, m, obs, "", ""};
+    auto mk = [&](const char* model, const char* method) {
+      FitMeta x = base;
+      x.model = model;
+      x.method = method;
+      return x;
+    };
+    auto& t = add(make_fit(mk("powerlaw_exp_cutoff", "mle"), {"tau", "b", "a"}, S,
+                           [=](const Strata& s) {
+                             const auto f = an::fit_cutoff_int(pooled<std::int64_t>(s, member), 1, N, 1.0);
+                             return std::vector<double>{f.tau, f.b, f.a, f.se_tau, f.se_b, kNaN,
+                                                        static_cast<double>(f.n), f.log_likelihood};
+                           },
+                           opt, threads));
+    curves_int(t, N, scale, [tau = t.value("tau"), b = t.value("b"), a = t.value("a")](double k) {
+      return a * std::pow(k, -tau) * std::exp(-k / b);
+    });
+    if (mixture) {
+      auto& x = add(make_fit(mk("mixture_powerlaw_exp", "mle"), {"gamma", "b", "w", "a", "c"}, S,
+                             [=](const Strata& s) {
+                               const auto f = an::fit_ctj_mixture(pooled<std::int64_t>(s, member), N, 1);
+                               return std::vector<double>{f.gamma, f.b, f.w, f.a, f.c, f.se_gamma, f.se_b, f.se_w, kNaN,
+                                                          kNaN, static_cast<double>(f.n), f.log_likelihood};
+                             },
+                             opt, threads));
+      // The exponential part is normalised from l = 1: c e^{−(l−1)/b} (fit_ctj_mixture).
+      curves_int(x, N, scale, [g = x.value("gamma"), b = x.value("b"), a = x.value("a"), c = x.value("c")](double k) {
+        return a * std::pow(k, -g) + c * std::exp(-(k - 1.0) / b);
+      });
+    } else {
+      auto& p = add(make_fit(mk("powerlaw_bounded", "mle"), {"tau"}, S,
+                             [=](const Strata& s) {
+                               const auto f = an::fit_bounded_powerlaw(pooled<std::int64_t>(s, member), 1, N);
+                               return std::vector<double>{f.alpha, f.sigma, static_cast<double>(f.n_tail),
+                                                          f.log_likelihood};
+                             },
+                             opt, threads));
+      double H = 0.0;
+      for (std::int64_t k = 1; k <= N; ++k) H += std::pow(static_cast<double>(k), -p.value("tau"));
+      curves_int(p, N, scale, [tau = p.value("tau"), H](double k) { return std::pow(k, -tau) / H; });
+    }
+    auto& l = add(make_fit(mk("powerlaw_exp_cutoff", "lsq_logbins"), {"tau", "b", "a"}, S,
+                           [=, this](const Strata& s) {
+                             const auto f = an::fit_cutoff_logbins(
+                                 an::log_bins_int(pooled<std::int64_t>(s, member), opt.bins_per_decade, 1, N), 1.0);
+                             return std::vector<double>{f.tau, f.b, f.a, f.se_tau, f.se_b, kNaN,
+                                                        static_cast<double>(f.n), f.log_likelihood};
+                           },
+                           nob, threads));
+    curves_int(l, N, scale, [tau = l.value("tau"), b = l.value("b"), a = l.value("a")](double k) {
+      return a * std::pow(k, -tau) * std::exp(-k / b);
+    });
+  }
+
+  void curves_int(const FitRecord& f, std::int64_t N, double scale, const std::function<double(double)>& y) {
+    out.curves.add(f, int_grid(1, N), y, scale);
+  }
+
+  /// Fits of P(T) on T ≥ T_min. `tlo` = factor · t_corr (T ≥ t_corr by construction); with
+  /// t_min_at_mode the fit starts at the lower edge of the modal log bin of the pooled sample
+  /// when that lies higher: the paper's f decreases monotonically, and the rise below the mode
+  /// (the time the stress takes to reach the next beam) is not part of it. T_min is fixed from
+  /// the original runs and kept in every bootstrap replicate.
+  void waiting_fits(const std::string& lim, const std::string& pool, double m, const Strata& S, double tlo) {
+    auto wt = [](const RunData& r) -> const std::vector<double>& { return r.waiting; };
+    double tmin = tlo;
+    if (opt.t_min_at_mode) {
+      const auto all = pooled<double>(S, wt);
+      if (!all.empty()) {
+        const auto h = an::log_bins(all, opt.bins_per_decade, tlo);
+        std::size_t best = 0;
+        for (std::size_t k = 1; k < h.size(); ++k)
+          if (h.density[k] > h.density[best]) best = k;
+        if (h.size() > 0) tmin = std::max(tlo, h.edges[best]);
+      }
+    }
+    FitMeta base{lim, pool, m, "waiting_time", "", ""};
+    auto mk = [&](const char* model, const char* method) {
+      FitMeta x = base;
+      x.model = model;
+      x.method = method;
+      return x;
+    };
+    const auto T = pooled<double>(S, wt);
+    const double frac = T.empty() ? kNaN
+                                  : static_cast<double>(std::count_if(T.begin(), T.end(), [&](double v) { return v >= tmin; })) /
+                                        static_cast<double>(T.size());
+    double tmax = tmin;
+    for (const double v : T) tmax = std::max(tmax, v);
+    // Bootstrap replicates start from the original optimum (set by the first, synchronous call,
+    // before the replicate threads start).
+    auto warm = std::make_shared<std::vector<double>>();
+    auto& f = add(make_fit(mk("powerlaw_stretched_cutoff", "mle"), {"tau", "b", "delta", "a"}, S,
+                           [=](const Strata& s) {
+                             const auto c = fit_cutoff_cont_quad(pooled<double>(s, wt), tmin, std::nullopt,
+                                                                 warm->empty() ? nullptr : warm.get());
+                             if (warm->empty()) *warm = {c.tau, std::log(c.b), std::log(c.delta)};
+                             return std::vector<double>{c.tau, c.b, c.delta, c.a, c.se_tau, c.se_b, c.se_delta, kNaN,
+                                                        static_cast<double>(c.n), c.log_likelihood};
+                           },
+                           opt, threads));
+    f.extra["T_min"] = tmin;
+    f.extra["T_lo"] = tlo;
+    f.extra["fraction_above_T_min"] = jnum(frac);
+    // The pdf is normalised on T ≥ T_min; the histograms on all T: scale by the fraction above.
+    out.curves.add(f, log_grid(tmin, tmax), [t = f.value("tau"), b = f.value("b"), d = f.value("delta"), a = f.value("a"), frac](double x) {
+      return frac * a * std::pow(x, -t) * std::exp(-std::pow(x / b, d));
+    }, 1.0);
+    auto& g = add(make_fit(mk("gamma_truncated", "mle"), {"k", "theta"}, S,
+                           [=](const Strata& s) {
+                             const auto c = an::fit_gamma_truncated(pooled<double>(s, wt), tmin);
+                             return std::vector<double>{c.k, c.theta, c.se_k, c.se_theta, static_cast<double>(c.n),
+                                                        c.log_likelihood};
+                           },
+                           opt, threads));
+    g.extra["T_min"] = tmin;
+    {
+      // Gamma above T_min: p = x^{k−1} e^{−x/θ} / (θ^k Γ(k) Q(k, T_min/θ)); the normaliser by Simpson on ln x
+      // over [T_min, far tail] (a display curve only; the fit itself is exact).
+      const double k = g.value("k"), th = g.value("theta");
+      double Z = kNaN;
+      if (std::isfinite(k) && std::isfinite(th) && th > 0) {
+        const double hi = std::max(tmax, tmin) * 10.0 + 50.0 * th;
+        const int n = 4000;
+        const double a = std::log(tmin), b = std::log(hi), h = (b - a) / n;
+        double s = 0.0;
+        for (int i = 0; i <= n; ++i) {
+          const double u = a + h * i, x = std::exp(u);
+          const double w = (i == 0 || i == n) ? 1.0 : (i % 2 ? 4.0 : 2.0);
+          s += w * std::exp((k - 1.0) * u - x / th) * x;
+        }
+        Z = s * h / 3.0;
+      }
+      out.curves.add(g, log_grid(tmin, tmax), [k, th, Z, frac](double x) {
+        return frac * std::exp((k - 1.0) * std::log(x) - x / th) / Z;
+      }, 1.0);
+    }
+    // Power law × exponential cutoff (δ = 1), the alternative statistics.md §8 names; also the
+    // fallback of the validation table when the stretched form fails.
+    auto warm1 = std::make_shared<std::vector<double>>();
+    auto& e = add(make_fit(mk("powerlaw_exp_cutoff", "mle"), {"tau", "b", "a"}, S,
+                           [=](const Strata& s) {
+                             const auto c = fit_cutoff_cont_quad(pooled<double>(s, wt), tmin, 1.0,
+                                                                 warm1->empty() ? nullptr : warm1.get());
+                             if (warm1->empty()) *warm1 = {c.tau, std::log(c.b)};
+                             return std::vector<double>{c.tau, c.b, c.a, c.se_tau, c.se_b, kNaN,
+                                                        static_cast<double>(c.n), c.log_likelihood};
+                           },
+                           opt, threads));
+    e.extra["T_min"] = tmin;
+    out.curves.add(e, log_grid(tmin, tmax), [t = e.value("tau"), b = e.value("b"), a = e.value("a"), frac](double x) {
+      return frac * a * std::pow(x, -t) * std::exp(-x / b);
+    }, 1.0);
+    // The paper-style least squares on log bins only for the pooled curves (it is the slowest fit
+    // of all, Simpson-integrated bins, and kept only for comparison).
+    if (pool == "m") return;
+    auto& l = add(make_fit(mk("powerlaw_stretched_cutoff", "lsq_logbins"), {"tau", "b", "delta", "a"}, S,
+                           [=, this](const Strata& s) {
+                             const auto c = an::fit_cutoff_logbins(an::log_bins(pooled<double>(s, wt), opt.bins_per_decade, tmin));
+                             return std::vector<double>{c.tau, c.b, c.delta, c.a, c.se_tau, c.se_b, c.se_delta, kNaN,
+                                                        static_cast<double>(c.n), c.log_likelihood};
+                           },
+                           nob, threads));
+    out.curves.add(l, log_grid(tmin, tmax), [t = l.value("tau"), b = l.value("b"), d = l.value("delta"), a = l.value("a")](double x) {
+      return a * std::pow(x, -t) * std::exp(-std::pow(x / b, d));
+    }, 1.0);
+  }
+
+  // ---- across the m of one limit
+  void limit_fits(const std::string& lim) {
+    std::vector<const Group*> gs;
+    for (const auto& g : groups)
+      if (g.limit == lim) gs.push_back(&g);
+    if (gs.empty()) return;
+    json L = json::object();
+    Strata all;
+    std::vector<double> ms;
+    std::vector<std::int64_t> support;
+    double Nmax = 0.0;
+    for (const Group* g : gs) {
+      all.push_back(g->runs);
+      ms.push_back(g->m);
+      support.push_back(g->support);
+      Nmax = std::max(Nmax, g->N_mean);
+    }
+    L["m"] = ms;
+
+    // D(m) = B + A m^−μ.
+    for (const Group* g : gs) {
+      const auto D = d_of_runs(g->runs);
+      out.dvm.row(lim, g->m, D.size(), mean_of(D), sd_of(D),
+                  D.size() >= 2 ? sd_of(D) / std::sqrt(static_cast<double>(D.size())) : kNaN, d_sigma(D, g->N_mean));
+    }
+    {
+      std::vector<double> Ns;
+      for (const Group* g : gs) Ns.push_back(g->N_mean);
+      auto& f = add(make_fit(FitMeta{lim, "limit", kNaN, "damage_vs_m", "offset_powerlaw", "wlsq"}, {"B", "A", "mu"}, all,
+                             [=](const Strata& s) {
+                               std::vector<double> mv, Dv, sv;
+                               std::set<double> distinct;
+                               for (std::size_t i = 0; i < s.size(); ++i) {
+                                 const auto D = d_of_runs(s[i]);
+                                 const double sig = d_sigma(D, Ns[i]);
+                                 for (const double v : D) {
+                                   mv.push_back(ms[i]);
+                                   Dv.push_back(v);
+                                   sv.push_back(sig);
+                                   distinct.insert(ms[i]);
+                                 }
+                               }
+                               if (distinct.size() < 3) throw std::invalid_argument("D(m) fit needs ≥ 3 values of m");
+                               const auto p = an::fit_damage_vs_m(mv, Dv, sv);
+                               return std::vector<double>{p.B, p.A, p.mu, p.se_B, p.se_A, p.se_mu,
+                                                          static_cast<double>(mv.size()), -p.chi2};
+                             },
+                             opt, threads));
+      if (f.status == "ok") f.extra["chi2"] = -f.log_likelihood;
+      const double mlo = *std::min_element(ms.begin(), ms.end()), mhi = *std::max_element(ms.begin(), ms.end());
+      out.curves.add(f, log_grid(mlo * 0.8, mhi * 1.25), [B = f.value("B"), A = f.value("A"), mu = f.value("mu")](double m) {
+        return B + A * std::pow(m, -mu);
+      }, 1.0);
+    }
+
+    // Burst size across m: joint MLE (shared τ, δ) and the data collapse.
+    auto sizes = [](const RunData& r) -> const std::vector<std::int64_t>& { return r.sizes; };
+    std::vector<double> tau0, delta0, b0;
+    for (const Group* g : gs) {
+      const FitRecord* f = out.find(lim, "m", g->m, "burst_size", "powerlaw_stretched_cutoff", "mle");
+      tau0.push_back(f ? f->value("tau") : kNaN);
+      delta0.push_back(f ? f->value("delta") : kNaN);
+      b0.push_back(f ? f->value("b") : kNaN);
+    }
+    if (gs.size() >= 2) {
+      std::vector<std::string> names{"tau", "delta", "alpha_from_b"};
+      for (const Group* g : gs) names.push_back("b_m=" + m_label(g->m));
+      const std::size_t k = names.size();
+      auto& j = add(make_fit(FitMeta{lim, "all", kNaN, "burst_size", "powerlaw_stretched_cutoff_shared", "mle"}, names, all,
+                             [=](const Strata& s) {
+                               std::vector<std::vector<std::int64_t>> xs;
+                               for (const auto& st : s) xs.push_back(pooled<std::int64_t>(Strata{st}, sizes));
+                               const JointFit jf = fit_joint_cutoff(xs, support, tau0, delta0, b0);
+                               std::vector<double> v{jf.tau, jf.delta, jf.alpha_b};
+                               v.insert(v.end(), jf.b.begin(), jf.b.end());
+                               v.resize(2 * k, kNaN);
+                               double n = 0.0;
+                               for (const auto& x : xs) n += static_cast<double>(x.size());
+                               v.push_back(n);
+                               v.push_back(jf.ll);
+                               return v;
+                             },
+                             opt, threads));
+      if (j.status == "ok" && j.value("tau") < 2.0) {
+        const auto c = an::collapse_constraint(j.value("tau"));
+        j.extra["collapse_constraint_alpha"] = c[0];
+        j.extra["collapse_constraint_beta"] = c[1];
+      }
+      // Collapse P_m(Δ) = Δ̄_m^β f(Δ/Δ̄_m^α) (Houdayer–Hartmann) and f fitted to the collapsed points.
+      const int bpd = opt.bins_per_decade;
+      auto collapse_inputs = [=](const Strata& s) {
+        std::vector<an::CollapseInput> in;
+        for (std::size_t i = 0; i < s.size(); ++i) {
+          const auto x = pooled<std::int64_t>(Strata{s[i]}, sizes);
+          if (x.empty()) throw std::invalid_argument("collapse: an m without bursts");
+          in.push_back({an::log_bins_int(x, bpd, 1, support[i]), mean_int(x)});
+        }
+        return in;
+      };
+      auto collapse_est = [=](const Strata& s) {
+        const auto in = collapse_inputs(s);
+        const auto c = an::fit_collapse(in);
+        std::vector<double> X, P, W;
+        for (const auto& ci : in)
+          for (std::size_t q = 0; q < ci.hist.size(); ++q)
+            if (ci.hist.counts[q] >= 5 && ci.hist.density[q] > 0) {
+              X.push_back(ci.hist.center[q] / std::pow(ci.scale, c.alpha));
+              P.push_back(ci.hist.density[q] / std::pow(ci.scale, c.beta));
+              W.push_back(static_cast<double>(ci.hist.counts[q]));
+            }
+        const auto f = an::fit_cutoff_points(X, P, W);
+        double bursts = 0.0;
+        for (const auto& ci : in) bursts += static_cast<double>(ci.hist.n_total);
+        return std::vector<double>{c.alpha, c.beta, c.S, f.a, f.tau, f.b, f.delta,
+                                   (c.alpha_hi - c.alpha_lo) / 2, (c.beta_hi - c.beta_lo) / 2, kNaN, kNaN,
+                                   f.se_tau, f.se_b, f.se_delta, bursts, -c.S};
+      };
+      auto& c = add(make_fit(FitMeta{lim, "all", kNaN, "burst_size", "collapse", "houdayer_hartmann"},
+                             {"alpha", "beta", "S", "f_a", "f_tau", "f_b", "f_delta"}, all, collapse_est, opt, threads));
+      c.extra["convention"] = "P_m(Δ) = Δ̄_m^β f(Δ/Δ̄_m^α), P normalised, Δ̄ = mean filtered burst size; the paper quotes |β|";
+      c.extra["se_fit_note"] = "se_fit of alpha, beta: half-width of the S_min + 1 interval";
+      if (c.status == "ok") {
+        try {
+          const auto in = collapse_inputs(all);
+          const double a = c.value("alpha"), b = c.value("beta");
+          double xlo = std::numeric_limits<double>::infinity(), xhi = 0.0;
+          for (std::size_t i = 0; i < in.size(); ++i)
+            for (std::size_t q = 0; q < in[i].hist.size(); ++q) {
+              if (in[i].hist.counts[q] < 1 || !(in[i].hist.density[q] > 0)) continue;
+              const double x = in[i].hist.center[q] / std::pow(in[i].scale, a);
+              out.collapse_pts.row(lim, gs[i]->m, x, in[i].hist.density[q] / std::pow(in[i].scale, b),
+                                   1.0 / std::sqrt(static_cast<double>(in[i].hist.counts[q])), in[i].hist.counts[q]);
+              xlo = std::min(xlo, x);
+              xhi = std::max(xhi, x);
+            }
+          FitRecord view = c;  // the master curve f on the collapsed axes
+          view.model = "f_on_collapse";
+          out.curves.add(view, log_grid(xlo, xhi), [fa = c.value("f_a"), ft = c.value("f_tau"), fb = c.value("f_b"), fd = c.value("f_delta")](double x) {
+            return fa * std::pow(x, -ft) * std::exp(-std::pow(x / fb, fd));
+          }, 1.0);
+          std::vector<double> means;
+          for (const auto& ci : in) means.push_back(ci.scale);
+          c.extra["mean_size"] = means;
+        } catch (const std::exception& e) {
+          out.warnings.push_back(fmt::format("{}: collapse points: {}", lim, e.what()));
+        }
+      }
+    }
+
+    // Pools by disorder: high (m ≤ m_h), low (m > m_h), all.
+    for (const std::string pool : {"high", "low", "all"}) {
+      Strata S;
+      std::int64_t N = 0;
+      double Nm = 0.0, tmin = 0.0;
+      for (const Group* g : gs) {
+        const bool in = pool == "all" || (pool == "high" ? g->m <= opt.high_disorder_m : g->m > opt.high_disorder_m);
+        if (!in) continue;
+        S.push_back(g->runs);
+        N = std::max(N, g->support);
+        Nm = std::max(Nm, g->N_mean);
+        for (const RunData* r : g->runs) tmin = std::max(tmin, r->t_corr);
+      }
+      if (S.empty()) continue;
+      tmin *= std::max(1.0, opt.t_min_factor);
+      auto wt = [](const RunData& r) -> const std::vector<double>& { return r.waiting; };
+      if (const auto T = pooled<double>(S, wt); !T.empty())
+        out.waiting.add(lim, pool, kNaN, "end_to_start", an::log_bins(T, opt.bins_per_decade, tmin));
+      waiting_fits(lim, pool, kNaN, S, tmin);
+      auto lj = [](const RunData& r) -> const std::vector<std::int64_t>& { return r.ctj; };
+      auto ln = [](const RunData& r) -> const std::vector<std::int64_t>& { return r.nucl; };
+      if (const auto l = pooled<std::int64_t>(S, lj); !l.empty())
+        out.ctj.add(lim, pool, kNaN, "all", an::log_bins_int(l, opt.bins_per_decade, 1, N), Nm);
+      length_fits(lim, pool, kNaN, S, N, Nm, "ctj", lj, true);
+      if (const auto l = pooled<std::int64_t>(S, ln); !l.empty())
+        out.nucl.add(lim, pool, kNaN, "from_fpz", an::log_bins_int(l, opt.bins_per_decade, 1, N), Nm);
+      length_fits(lim, pool, kNaN, S, N, Nm, "nucleation", ln, false);
+    }
+    out.limits[lim] = L;
+  }
+};
+
+// ------------------------------------------------------------------------------------------
+// Validation rows (model-brief §9 V2–V16).
+
+struct Row {
+  std::string id, quantity, paper;
+  double value = kNaN, error = kNaN;
+  std::string limit, method, system, note;
+  std::size_t runs = 0;
+  double n = kNaN;      ///< samples behind the number (runs for run-level quantities)
+  bool usable = true;   ///< a result: the fit succeeded and the parameter is not degenerate
+};
+
+}  // namespace
+
+json run_pipeline(const std::vector<RunData>& runs, const PipelineOptions& opt, const fs::path& outdir) {
+  if (runs.empty()) throw std::runtime_error("analyze: no complete runs");
+  const unsigned threads = opt.threads > 0 ? opt.threads : std::max(1u, std::thread::hardware_concurrency());
+  Analysis A(opt, threads);
+
+  // Groups by (limit, m): stretching first, then bending; m ascending.
+  std::map<std::pair<int, double>, Group> gm;
+  for (const auto& r : runs) {
+    auto& g = gm[{r.limit == "stretching" ? 0 : 1, r.m}];
+    g.limit = r.limit;
+    g.m = r.m;
+    g.runs.push_back(&r);
+  }
+  for (auto& [key, g] : gm) {
+    std::sort(g.runs.begin(), g.runs.end(), [](const RunData* a, const RunData* b) {
+      return a->seed != b->seed ? a->seed < b->seed : a->rel < b->rel;
+    });
+    std::set<std::string> sigs;
+    for (const RunData* r : g.runs) {
+      g.support = std::max<std::int64_t>(g.support, static_cast<std::int64_t>(r->N));
+      g.N_mean += static_cast<double>(r->N) / static_cast<double>(g.runs.size());
+      g.L_mean += r->L / static_cast<double>(g.runs.size());
+      g.Lc_mean += r->L_c / static_cast<double>(g.runs.size());
+      sigs.insert(r->signature);
+    }
+    if (sigs.size() > 1)
+      A.out.warnings.push_back(fmt::format(
+          "{} m={}: the {} runs differ in scene keys other than seeds and m; they are pooled anyway", g.limit,
+          m_label(g.m), g.runs.size()));
+    A.groups.push_back(g);
+  }
+
+  std::size_t done = 0;
+  for (const auto& g : A.groups) {
+    if (!opt.quiet)
+      std::fprintf(stderr, "crackle analyze: [%zu/%zu] %s m=%s (%zu runs)\n", ++done, A.groups.size(), g.limit.c_str(),
+                   m_label(g.m).c_str(), g.runs.size());
+    A.group_fits(g);
+  }
+  for (const std::string lim : {"stretching", "bending"}) {
+    if (!opt.quiet) std::fprintf(stderr, "crackle analyze: %s across m\n", lim.c_str());
+    A.limit_fits(lim);
+  }
+  auto& O = A.out;
+
+  // ---- tables that need no fits
+  Csv runs_csv{{"run", "limit", "m", "seed", "specimen_seed", "N", "L", "L_c", "v0", "scheme", "dt", "t_corr", "steps",
+                "breaks", "break_steps", "multi_break_steps", "multi_break_steps_summary", "breaks_in_multi_steps",
+                "bursts", "bursts_removed", "filter_fraction", "t_peak", "F_peak", "D", "t_tot", "fpz_at_profile",
+                "profile_taken"},
+               {}};
+  for (const auto& r : runs)
+    runs_csv.row(r.rel, r.limit, r.m, r.seed, r.specimen_seed, r.N, r.L, r.L_c, r.v0, r.scheme, r.dt, r.t_corr, r.steps,
+                 r.breaks, r.break_steps, r.multi_break_steps, r.multi_break_steps_summary, r.breaks_in_multi_steps,
+                 r.bursts, r.bursts_removed,
+                 r.bursts ? static_cast<double>(r.bursts_removed) / static_cast<double>(r.bursts) : kNaN,
+                 r.has_peak ? r.t_peak : kNaN, r.has_peak ? r.F_peak : kNaN, r.has_peak ? r.D : kNaN, r.t_tot,
+                 r.fpz_at_profile, r.profile.taken ? 1 : 0);
+
+  Csv groups_csv{{"limit", "m", "runs", "N_mean", "support", "L", "L_c", "breaks", "bursts", "bursts_kept",
+                  "filter_fraction", "mean_size", "mean_size_unfiltered", "D_mean", "D_sd", "break_steps",
+                  "multi_break_steps", "multi_break_fraction", "waiting_times", "ctj", "nucleations", "profiles",
+                  "fpz_mean", "fpz_mean_over_Lc", "t_tot_over_t_corr"},
+                 {}};
+  Csv force_csv{{"limit", "m", "run", "t", "F_over_Fmax", "F_smooth_over_Fmax"}, {}};
+  Csv series_csv{{"limit", "m", "run", "t_start", "size", "kept"}, {}};
+  json groups_json = json::array();
+  for (const auto& g : A.groups) {
+    std::size_t breaks = 0, bursts = 0, removed = 0, wt = 0, ctj = 0, nucl = 0, prof = 0;
+    long bsteps = 0, multi = 0;
+    std::vector<double> fpz, ttc;
+    std::vector<std::int64_t> sz, sza;
+    for (const RunData* r : g.runs) {
+      breaks += r->breaks;
+      bursts += r->bursts;
+      removed += r->bursts_removed;
+      bsteps += r->break_steps;
+      multi += r->multi_break_steps;
+      wt += r->waiting.size();
+      ctj += r->ctj.size();
+      nucl += r->nucl.size();
+      if (r->profile.taken) {
+        ++prof;
+        fpz.push_back(r->fpz_at_profile);
+      }
+      if (r->t_corr > 0) ttc.push_back(r->t_tot / r->t_corr);
+      sz.insert(sz.end(), r->sizes.begin(), r->sizes.end());
+      sza.insert(sza.end(), r->sizes_all.begin(), r->sizes_all.end());
+    }
+    const auto D = d_of_runs(g.runs);
+    const double ff = bursts ? static_cast<double>(removed) / static_cast<double>(bursts) : kNaN;
+    groups_csv.row(g.limit, g.m, g.runs.size(), g.N_mean, g.support, g.L_mean, g.Lc_mean, breaks, bursts, bursts - removed,
+                   ff, mean_int(sz), mean_int(sza), mean_of(D), sd_of(D), bsteps, multi,
+                   bsteps ? static_cast<double>(multi) / static_cast<double>(bsteps) : kNaN, wt, ctj, nucl, prof,
+                   mean_of(fpz), mean_of(fpz) / g.N_mean, mean_of(ttc));
+    // Representative run: the first by seed.
+    const RunData& rep = *g.runs.front();
+    const double fmax = rep.F_max_raw;
+    for (std::size_t i = 0; i < rep.force_t.size(); ++i)
+      force_csv.row(g.limit, g.m, rep.rel, rep.force_t[i], rep.force_f[i] / fmax, rep.force_smooth[i] / fmax);
+    for (const auto& p : rep.series) series_csv.row(g.limit, g.m, rep.rel, p.t_start, p.size, p.kept ? 1 : 0);
+    groups_json.push_back({{"limit", g.limit}, {"m", g.m}, {"runs", g.runs.size()}, {"N_mean", g.N_mean},
+                           {"support", g.support}, {"L", g.L_mean}, {"L_c", g.Lc_mean}, {"bursts", bursts},
+                           {"bursts_removed", removed}, {"filter_fraction", jnum(ff)},
+                           {"multi_break_steps", multi}, {"break_steps", bsteps},
+                           {"representative_run", rep.rel}, {"t_peak", jnum(rep.has_peak ? rep.t_peak : kNaN)},
+                           {"t_tot", rep.t_tot}, {"F_max", jnum(fmax)},
+                           {"run_dirs", [&] {
+                              json a = json::array();
+                              for (const RunData* r : g.runs) a.push_back(r->rel);
+                              return a;
+                            }()}});
+  }
+
+  // ---- per-limit summaries used by the validation table
+  auto limit_info = [&](const std::string& lim) {
+    json j;
+    std::size_t n = 0, bursts = 0, removed = 0;
+    long bsteps = 0, multi = 0;
+    double Nsum = 0, L = 0, Lc = 0;
+    std::set<std::string> v0s, schemes;
+    std::vector<double> fpz;
+    for (const auto& r : runs) {
+      if (r.limit != lim) continue;
+      ++n;
+      bursts += r.bursts;
+      removed += r.bursts_removed;
+      bsteps += r.break_steps;
+      multi += r.multi_break_steps;
+      Nsum += static_cast<double>(r.N);
+      L += r.L;
+      Lc += r.L_c;
+      v0s.insert(fmt::format("{:g}", r.v0));
+      schemes.insert(r.scheme);
+      if (r.profile.taken) fpz.push_back(r.fpz_at_profile / static_cast<double>(r.N));
+    }
+    if (n == 0) return json();
+    const double dn = static_cast<double>(n);
+    std::string v0, sc;
+    for (const auto& s : v0s) v0 += (v0.empty() ? "" : ",") + s;
+    for (const auto& s : schemes) sc += (sc.empty() ? "" : ",") + s;
+    j["runs"] = n;
+    j["N_mean"] = Nsum / dn;
+    j["L"] = L / dn;
+    j["L_c"] = Lc / dn;
+    j["system"] = fmt::format("{:g}×{:g} l_p, N≈{:.0f}, v0={}, {}", L / dn, Lc / dn, Nsum / dn, v0, sc);
+    j["filter_fraction"] = jnum(bursts ? static_cast<double>(removed) / static_cast<double>(bursts) : kNaN);
+    j["multi_break_fraction"] = jnum(bsteps ? static_cast<double>(multi) / static_cast<double>(bsteps) : kNaN);
+    j["multi_break_steps"] = multi;
+    j["break_steps"] = bsteps;
+    j["fpz_over_Lc_mean"] = jnum(mean_of(fpz));
+    j["fpz_over_Lc_se"] = jnum(fpz.size() >= 2 ? sd_of(fpz) / std::sqrt(static_cast<double>(fpz.size())) : kNaN);
+    return j;
+  };
+  for (const std::string lim : {"stretching", "bending"}) {
+    const json li = limit_info(lim);
+    if (li.is_null()) continue;
+    for (auto it = li.begin(); it != li.end(); ++it) O.limits[lim][it.key()] = it.value();
+  }
+
+  // ---- validation rows
+  std::vector<Row> rows;
+  auto sys = [&](const std::string& lim) { return O.limits.contains(lim) ? O.limits[lim].value("system", std::string()) : std::string(); };
+  auto nruns = [&](const std::string& lim) { return O.limits.contains(lim) ? O.limits[lim].value("runs", std::size_t{0}) : std::size_t{0}; };
+  auto group_runs = [&](const std::string& lim, double m) {
+    for (const auto& g : A.groups)
+      if (g.limit == lim && g.m == m) return g.runs.size();
+    return std::size_t{0};
+  };
+  auto pool_runs = [&](const std::string& lim, const std::string& pool) {
+    std::size_t n = 0;
+    for (const auto& g : A.groups)
+      if (g.limit == lim && (pool == "all" || (pool == "high" ? g.m <= opt.high_disorder_m : g.m > opt.high_disorder_m)))
+        n += g.runs.size();
+    return n;
+  };
+  auto pool_ms = [&](const std::string& lim, const std::string& pool) {
+    std::string s;
+    for (const auto& g : A.groups)
+      if (g.limit == lim && (pool == "all" || (pool == "high" ? g.m <= opt.high_disorder_m : g.m > opt.high_disorder_m)))
+        s += (s.empty() ? "m=" : ",") + m_label(g.m);
+    return s;
+  };
+  auto fit_row = [&](const std::string& id, const std::string& q, const std::string& paper, const std::string& lim,
+                     const std::string& pool, double m, const std::string& obs, const std::string& model,
+                     const std::string& method, const std::string& param, double sign, const std::string& note) {
+    Row r{id, q, paper, kNaN, kNaN, lim, model + " (" + method + ")", sys(lim), note, 0};
+    const FitRecord* f = O.find(lim, pool, m, obs, model, method);
+    auto add_note = [&](const std::string& x) { r.note = x + (r.note.empty() ? "" : "; " + r.note); };
+    if (f) {
+      r.value = sign * f->value(param);
+      r.error = f->boot(param);
+      r.runs = f->runs;
+      r.n = f->n;
+      if (f->status != "ok") {
+        add_note(f->status);
+        r.usable = false;
+      } else if (f->extra.contains("degenerate") && f->extra["degenerate"].contains(param)) {
+        add_note("degenerate: " + f->extra["degenerate"][param].get<std::string>());
+        r.usable = false;
+      }
+      if (!std::isfinite(r.value)) r.usable = false;
+    } else {
+      add_note("not computed (too few m or samples)");
+      r.usable = false;
+      r.runs = pool == "m" ? group_runs(lim, m) : (pool == "high" || pool == "low" ? pool_runs(lim, pool) : nruns(lim));
+    }
+    rows.push_back(r);
+  };
+  /// The paper's stretched form for P(T), or the power law × exponential cutoff when it failed.
+  auto wait_row = [&](const std::string& id, const std::string& q, const std::string& paper, const std::string& lim,
+                      const std::string& pool, const std::string& note) {
+    fit_row(id, q, paper, lim, pool, kNaN, "waiting_time", "powerlaw_stretched_cutoff", "mle", "tau", 1, note);
+    if (rows.back().usable) return;
+    const std::string why = rows.back().note;
+    rows.pop_back();
+    fit_row(id, q, paper, lim, pool, kNaN, "waiting_time", "powerlaw_exp_cutoff", "mle", "tau", 1,
+            "stretched form unusable (" + why + "), δ = 1 instead");
+  };
+  auto ms_of = [&](const std::string& lim) {
+    std::vector<double> v;
+    for (const auto& g : A.groups)
+      if (g.limit == lim) v.push_back(g.m);
+    return v;
+  };
+
+  fit_row("V2", "μ^s of D(m) = B + A m^−μ", "1.9 ± 0.1", "stretching", "limit", kNaN, "damage_vs_m", "offset_powerlaw", "wlsq", "mu", 1, pool_ms("stretching", "all"));
+  fit_row("V2", "μ^b of D(m) = B + A m^−μ", "1.5 ± 0.1", "bending", "limit", kNaN, "damage_vs_m", "offset_powerlaw", "wlsq", "mu", 1, pool_ms("bending", "all"));
+  fit_row("V2", "B^s (D at m → ∞)", "> 0", "stretching", "limit", kNaN, "damage_vs_m", "offset_powerlaw", "wlsq", "B", 1, "");
+  fit_row("V2", "B^b (D at m → ∞)", "> 0", "bending", "limit", kNaN, "damage_vs_m", "offset_powerlaw", "wlsq", "B", 1, "");
+  for (const std::string lim : {"stretching", "bending"}) {
+    if (!O.limits.contains(lim)) continue;
+    const json& li = O.limits[lim];
+    rows.push_back({"V4", std::string("steps with > 1 break / steps with breaks, ") + lim, "≈ 0 (≤ 1 break per step)",
+                    li["multi_break_fraction"].is_null() ? kNaN : li["multi_break_fraction"].get<double>(), kNaN, lim,
+                    "events.csv", sys(lim),
+                    fmt::format("{} of {} steps", li["multi_break_steps"].get<long>(), li["break_steps"].get<long>()),
+                    nruns(lim)});
+    rows.push_back({"V5", std::string("fraction of bursts removed by h/Δ > 2 l_p, ") + lim,
+                    lim == "stretching" ? "≈ 0" : "≈ 0.10",
+                    li["filter_fraction"].is_null() ? kNaN : li["filter_fraction"].get<double>(), kNaN, lim,
+                    "coherence filter", sys(lim), "pooled over all m", nruns(lim)});
+  }
+  for (const std::string lim : {"stretching", "bending"}) {
+    const char s = lim == "stretching" ? 's' : 'b';
+    const std::string id6 = lim == "stretching" ? "V6" : "V7";
+    fit_row(id6, fmt::format("α^{} (collapse)", s), "1.4 ± 0.5", lim, "all", kNaN, "burst_size", "collapse", "houdayer_hartmann", "alpha", 1, pool_ms(lim, "all"));
+    fit_row(id6, fmt::format("|β^{}| (collapse)", s), "1.8 ± 1", lim, "all", kNaN, "burst_size", "collapse", "houdayer_hartmann", "beta", -1, "our β < 0 (normalised P); |β| shown");
+    const FitRecord* j = O.find(lim, "all", kNaN, "burst_size", "powerlaw_stretched_cutoff_shared", "mle");
+    std::string cnote;
+    if (j && j->extra.contains("collapse_constraint_alpha"))
+      cnote = fmt::format("exact constraint from τ: α = {:.3g}, β = {:.3g}", j->extra["collapse_constraint_alpha"].get<double>(),
+                          j->extra["collapse_constraint_beta"].get<double>());
+    if (!cnote.empty()) rows.back().note += "; " + cnote;
+    fit_row(id6 + "a", fmt::format("τ_Δ^{} (f, shared over m)", s), lim == "stretching" ? "1.3 ± 0.2" : "0.8 ± 0.1 (caption ± 0.3)",
+            lim, "all", kNaN, "burst_size", "powerlaw_stretched_cutoff_shared", "mle", "tau", 1, "bounded support 1..N");
+    fit_row(id6 + "a", fmt::format("δ_Δ^{} (f, shared over m)", s), lim == "stretching" ? "1.5 ± 0.3" : "1.3 ± 0.3",
+            lim, "all", kNaN, "burst_size", "powerlaw_stretched_cutoff_shared", "mle", "delta", 1, "");
+    fit_row(id6 + "a", fmt::format("τ_Δ^{} (f on the collapsed curve, LSQ)", s), lim == "stretching" ? "1.3 ± 0.2" : "0.8 ± 0.1",
+            lim, "all", kNaN, "burst_size", "collapse", "houdayer_hartmann", "f_tau", 1, "paper's method");
+    fit_row(id6 + "a", fmt::format("a_Δ^{} (f on the collapsed curve)", s), lim == "stretching" ? "0.55" : "0.85",
+            lim, "all", kNaN, "burst_size", "collapse", "houdayer_hartmann", "f_a", 1, "");
+    fit_row(id6 + "a", fmt::format("b_Δ^{} (f on the collapsed curve)", s), lim == "stretching" ? "2.2" : "1.4",
+            lim, "all", kNaN, "burst_size", "collapse", "houdayer_hartmann", "f_b", 1, "");
+    fit_row(id6 + "a", fmt::format("δ_Δ^{} (f on the collapsed curve)", s), lim == "stretching" ? "1.5 ± 0.3" : "1.3 ± 0.3",
+            lim, "all", kNaN, "burst_size", "collapse", "houdayer_hartmann", "f_delta", 1, "");
+  }
+  wait_row("V8", "τ_T^s, low disorder", "1.9 ± 0.15", "stretching", "low", pool_ms("stretching", "low"));
+  wait_row("V8", "τ_T^s, high disorder", "1.5 ± 0.1", "stretching", "high", pool_ms("stretching", "high"));
+  wait_row("V9", "τ_T^b, all m", "1.8 ± 0.15", "bending", "all", pool_ms("bending", "all"));
+  wait_row("V9", "τ_T^b, low disorder", "1.8 ± 0.15", "bending", "low", pool_ms("bending", "low"));
+  wait_row("V9", "τ_T^b, high disorder", "1.8 ± 0.15", "bending", "high", pool_ms("bending", "high"));
+  for (const std::string lim : {"stretching", "bending"}) {
+    if (!O.limits.contains(lim)) continue;
+    const json& li = O.limits[lim];
+    rows.push_back({"V10", std::string("mean FPZ length at crack = L_c/2, / L_c, ") + lim, "bending > stretching",
+                    li["fpz_over_Lc_mean"].is_null() ? kNaN : li["fpz_over_Lc_mean"].get<double>(),
+                    li["fpz_over_Lc_se"].is_null() ? kNaN : li["fpz_over_Lc_se"].get<double>(), lim,
+                    "damage snapshot", sys(lim), "error: standard error over runs", nruns(lim)});
+  }
+  {
+    const auto mb = ms_of("bending");
+    if (!mb.empty()) {
+      fit_row("V11", fmt::format("γ^b, highest disorder (m = {})", m_label(mb.front())), "1.8 ± 0.1", "bending", "m", mb.front(), "ctj", "mixture_powerlaw_exp", "mle", "gamma", 1, "");
+      fit_row("V11", fmt::format("γ^b, lowest disorder (m = {})", m_label(mb.back())), "4 ± 0.2", "bending", "m", mb.back(), "ctj", "mixture_powerlaw_exp", "mle", "gamma", 1, "");
+    }
+    fit_row("V12", "γ^s, all m (power law × exp cutoff)", "2.2 ± 0.1", "stretching", "all", kNaN, "ctj", "powerlaw_exp_cutoff", "mle", "tau", 1, pool_ms("stretching", "all"));
+    for (const double m : ms_of("stretching"))
+      fit_row("V12", fmt::format("γ^s, m = {}", m_label(m)), "2.2 ± 0.1", "stretching", "m", m, "ctj", "powerlaw_exp_cutoff", "mle", "tau", 1, "");
+    fit_row("V13", "κ^b, all m (power law × exp cutoff)", "1.8 ± 0.15", "bending", "all", kNaN, "nucleation", "powerlaw_exp_cutoff", "mle", "tau", 1, pool_ms("bending", "all"));
+    fit_row("V13", "κ^b, all m (bounded power law)", "1.8 ± 0.15", "bending", "all", kNaN, "nucleation", "powerlaw_bounded", "mle", "tau", 1, "");
+  }
+  {
+    const auto msr = ms_of("stretching");
+    for (const double m : {msr.empty() ? kNaN : msr.front(), msr.empty() ? kNaN : msr.back()}) {
+      if (!std::isfinite(m)) continue;
+      double mx = kNaN;
+      std::vector<double> per_run;
+      for (const auto& g : A.groups)
+        if (g.limit == "stretching" && g.m == m)
+          for (const RunData* r : g.runs) {
+            double x = 0.0;
+            for (const auto v : r->nucl) x = std::max(x, static_cast<double>(v) / static_cast<double>(r->N));
+            if (!r->nucl.empty()) per_run.push_back(x);
+            mx = std::isfinite(mx) ? std::max(mx, x) : x;
+          }
+      rows.push_back({"V14", fmt::format("max l_nucl / L_c, stretching, m = {}", m_label(m)),
+                      m == msr.front() ? "up to ≈ 0.4 (high disorder)" : "≈ 0.01–0.02 (low disorder)", mx,
+                      per_run.size() >= 2 ? sd_of(per_run) / std::sqrt(static_cast<double>(per_run.size())) : kNaN,
+                      "stretching", "nucleation samples", sys("stretching"),
+                      fmt::format("mean of the per-run maxima {:.3g}; error: its standard error", mean_of(per_run)),
+                      group_runs("stretching", m)});
+    }
+    std::vector<double> want{2, 4, 6};
+    std::vector<double> use;
+    for (const double m : want)
+      if (std::find(msr.begin(), msr.end(), m) != msr.end()) use.push_back(m);
+    const bool paper_m = !use.empty();
+    if (!paper_m) use = msr;
+    const std::map<double, std::pair<const char*, const char*>> pv{{2, {"0.5", "0.05"}}, {4, {"1.0", "0.035"}}, {6, {"1.5", "0.033"}}};
+    for (const double m : use) {
+      const auto it = pv.find(m);
+      const std::string note = paper_m ? "" : "the paper has m = 2, 4, 6 only";
+      fit_row("V15", fmt::format("ρ of d(r), stretching, m = {}", m_label(m)), it != pv.end() ? it->second.first : "—", "stretching", "m", m, "damage_profile", "powerlaw_exp_cutoff", "binomial_mle", "rho", 1, note);
+      fit_row("V15", fmt::format("r0 / L_c of d(r), stretching, m = {}", m_label(m)), it != pv.end() ? it->second.second : "—", "stretching", "m", m, "damage_profile", "powerlaw_exp_cutoff", "binomial_mle", "r0", 1, note);
+      fit_row("V15", fmt::format("ω = ρ/m, stretching, m = {}", m_label(m)), "≈ 0.25", "stretching", "m", m, "damage_profile", "powerlaw_exp_cutoff", "binomial_mle", "omega", 1, note);
+    }
+  }
+  for (const std::string lim : {"stretching", "bending"}) {
+    std::vector<double> v;
+    for (const auto& r : runs)
+      if (r.limit == lim && r.t_corr > 0) v.push_back(r.t_tot / r.t_corr);
+    if (v.empty()) continue;
+    rows.push_back({"V16", std::string("t_tot / t_corr, ") + lim, "> 10^5", mean_of(v),
+                    v.size() >= 2 ? sd_of(v) / std::sqrt(static_cast<double>(v.size())) : kNaN, lim, "events.csv",
+                    sys(lim), "mean over runs; t_corr = 10 Δt", v.size()});
+  }
+  for (auto& r : rows) {
+    if (!std::isfinite(r.n)) r.n = static_cast<double>(r.runs);
+    if (!std::isfinite(r.value)) r.usable = false;
+  }
+  json validation = json::array();
+  for (const auto& r : rows)
+    validation.push_back({{"id", r.id}, {"quantity", r.quantity}, {"paper", r.paper}, {"value", jnum(r.value)},
+                          {"error", jnum(r.error)}, {"limit", r.limit}, {"method", r.method}, {"system", r.system},
+                          {"runs", r.runs}, {"n", jnum(r.n)}, {"usable", r.usable}, {"note", r.note}});
+
+  // ---- write everything into a fresh folder, then swap it in
+  fs::path tmp = outdir;
+  tmp += ".tmp";
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  runs_csv.write(tmp / "runs.csv");
+  groups_csv.write(tmp / "groups.csv");
+  O.burst_size.csv.write(tmp / "burst_size.csv");
+  O.collapse_pts.write(tmp / "burst_size_collapse.csv");
+  O.waiting.csv.write(tmp / "waiting_time.csv");
+  O.ctj.csv.write(tmp / "ctj.csv");
+  O.nucl.csv.write(tmp / "nucleation.csv");
+  O.profile.write(tmp / "damage_profile.csv");
+  O.dvm.write(tmp / "damage_vs_m.csv");
+  force_csv.write(tmp / "force.csv");
+  series_csv.write(tmp / "burst_series.csv");
+  O.curves.csv.write(tmp / "curves.csv");
+  Csv fits_csv{{"limit", "pool", "m", "observable", "model", "method", "param", "value", "se_fit", "se_boot", "n", "runs",
+                "status"},
+               {}};
+  json fits_json = json::array();
+  for (const auto& f : O.fits) {
+    for (std::size_t i = 0; i < f.names.size(); ++i)
+      fits_csv.row(f.limit, f.pool, f.m, f.observable, f.model, f.method, f.names[i], f.values[i], f.se_fit[i],
+                   f.se_boot[i], f.n, f.runs, f.status);
+    fits_json.push_back(fit_json(f));
+  }
+  fits_csv.write(tmp / "fits.csv");
+
+  json j;
+  j["format"] = "crackle-analysis-1";
+  j["runs"] = runs.size();
+  j["options"] = {{"bootstrap", opt.bootstrap}, {"seed", opt.seed}, {"bins_per_decade", opt.bins_per_decade},
+                  {"high_disorder_m", opt.high_disorder_m}, {"t_min_factor", opt.t_min_factor},
+                  {"t_min_at_mode", opt.t_min_at_mode}};
+  j["definitions"] = {
+      {"burst", "consecutive breaks with t_{i+1} - t_i < t_corr (t_corr = analysis.t_corr_steps Δt)"},
+      {"coherence_filter", "bursts with h/Δ > analysis.coherence l_p removed; singletons always kept"},
+      {"waiting_time", "end of one burst to the start of the next, on the unfiltered sequence; fits on T ≥ T_min"},
+      {"limit", "stretching when breaking.lambda_eps < 1, otherwise bending"},
+      {"disorder_pools", fmt::format("high: m ≤ {:g}; low: m > {:g}; all", opt.high_disorder_m, opt.high_disorder_m)},
+      {"lengths", "l_CTJ and l_nucl in beams (ranks on the weak line); *_frac columns divide by the mean N (≈ / L_c)"},
+      {"damage_profile", "r in beams ahead of the tip when the crack first spans L_c/2; r_over_Lc = r / N"},
+      {"errors", "se_boot: standard deviation over bootstrap replicates that resample whole runs within each m; "
+                 "se_fit: from the observed information (MLE) or the weights (LSQ)"}};
+  j["groups"] = groups_json;
+  j["limits"] = O.limits;
+  j["fits"] = fits_json;
+  j["validation"] = validation;
+  j["warnings"] = O.warnings;
+  j["files"] = {"runs.csv", "groups.csv", "burst_size.csv", "burst_size_collapse.csv", "waiting_time.csv", "ctj.csv",
+                "nucleation.csv", "damage_profile.csv", "damage_vs_m.csv", "force.csv", "burst_series.csv",
+                "curves.csv", "fits.csv"};
+  {
+    std::ofstream o(tmp / "analysis.json");
+    o << j.dump(2) << "\n";
+    if (!o) throw std::runtime_error((tmp / "analysis.json").string() + ": write failed");
+  }
+  if (fs::exists(outdir)) {
+    if (!fs::is_directory(outdir) || (!fs::is_empty(outdir) && !fs::exists(outdir / "analysis.json")))
+      throw std::runtime_error(outdir.string() + ": exists and is not an analysis folder; refusing to replace it");
+    fs::remove_all(outdir);
+  }
+  fs::rename(tmp, outdir);
+  return j;
+}
+
+std::string validation_markdown(const json& a) {
+  std::string md;
+  md += "# Validation: our numbers beside the paper's\n\n";
+  md += "Generated by `crackle analyze DIR --validation docs/validation.md` (do not edit by hand). Paper values: "
+        "Timár & Kun, PRE 2011 (the seed), as collected in model-brief §9 (V2–V16). Ours: maximum likelihood on the "
+        "raw samples unless the method says otherwise; **errors are standard deviations over a bootstrap that "
+        "resamples whole runs** within each m ";
+  md += fmt::format("({} replicates), ", a["options"].value("bootstrap", 0));
+  md += "so they include the run-to-run scatter. Definitions: docs/analysis.md.\n\n";
+  md += "## Ensemble\n\n| limit | m | runs | N (mean) | bar | bursts | removed by h/Δ |\n|---|---|---|---|---|---|---|\n";
+  for (const auto& g : a["groups"])
+    md += fmt::format("| {} | {:g} | {} | {:.1f} | {:g}×{:g} l_p | {} | {} |\n", g["limit"].get<std::string>(),
+                      g["m"].get<double>(), g["runs"].get<std::size_t>(), g["N_mean"].get<double>(), g["L"].get<double>(),
+                      g["L_c"].get<double>(), g["bursts"].get<std::size_t>(), g["bursts_removed"].get<std::size_t>());
+  for (const auto& [lim, li] : a["limits"].items())
+    if (li.contains("system")) md += fmt::format("\n{}: {} ({} runs).", lim, li["system"].get<std::string>(), li["runs"].get<std::size_t>());
+  md += "\n\n## Published numbers\n\n| # | quantity | paper | ours | method | system | runs | note |\n|---|---|---|---|---|---|---|---|\n";
+  auto num = [](const json& v) { return v.is_null() ? std::string("—") : fmt::format("{:.3g}", v.get<double>()); };
+  auto esc = [](std::string x) {  // a '|' inside a cell would end it
+    for (std::size_t p = x.find('|'); p != std::string::npos; p = x.find('|', p + 2)) x.replace(p, 1, "\\|");
+    return x;
+  };
+  for (const auto& r : a["validation"]) {
+    std::string ours = num(r["value"]);
+    if (!r["error"].is_null() && !r["value"].is_null()) ours += " ± " + num(r["error"]);
+    if (!r.value("usable", true) && !r["value"].is_null()) ours = "(" + ours + ")";
+    md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} |\n", r["id"].get<std::string>(),
+                      esc(r["quantity"].get<std::string>()), esc(r["paper"].get<std::string>()), ours,
+                      esc(r["method"].get<std::string>()), esc(r["system"].get<std::string>()),
+                      r["runs"].get<std::size_t>(), esc(r["note"].get<std::string>()));
+  }
+  md += "\nValues in parentheses are not results: the fit failed or the parameter is degenerate (at the edge of "
+        "its search range); the note says why.\n\nConventions: β is negative for a normalised P(Δ) = Δ̄^β f(Δ/Δ̄^α); the paper quotes its magnitude "
+        "(docs/statistics.md §7.1). With Δ̄ the mean and 1 < τ < 2 the exact constraint is α = 1/(2−τ), "
+        "β = −τ/(2−τ), listed beside the fitted exponents. d(r) is fitted as r^−ρ e^−r/r0 (the paper's "
+        "exp(+r/r0) is a typo). High disorder: m ≤ ";
+  md += fmt::format("{:g}", a["options"].value("high_disorder_m", 2.0));
+  md += "; low disorder: larger m (the paper does not say which m it counted as which).\n";
+  if (!a["warnings"].empty()) {
+    md += "\nWarnings of the analysis:\n\n";
+    for (const auto& w : a["warnings"]) md += "- " + w.get<std::string>() + "\n";
+  }
+  return md;
+}
+
+}  // namespace crackle::app

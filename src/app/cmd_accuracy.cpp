@@ -1,0 +1,424 @@
+// crackle accuracy [--preset ci|full] [-j JOBS] -o DIR: the accuracy-versus-cost study of
+// issue 6 (docs/accuracy.md). Each run is a child process `/proc/self/exe run DIR/base.toml
+// --set ...` writing DIR/<setting>/seed=<k>; several run at once; a complete folder (holding
+// summary.json) is skipped, so an interrupted study resumes. The statistics are in
+// accuracy_study.cpp; this file launches the runs, reads them back and writes DIR/accuracy.csv,
+// DIR/accuracy.json, DIR/accuracy.md and (src/figures/accuracy.py) DIR/accuracy.png and .pdf.
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/utsname.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "analysis/events_io.hpp"
+#include "app/accuracy_study.hpp"
+#include "app/commands.hpp"
+#include "io/output_dir.hpp"
+#include "physics/integrator.hpp"
+#include "scene/scene.hpp"
+
+extern char** environ;
+
+namespace crackle::app {
+namespace {
+namespace fs = std::filesystem;
+namespace acc = accuracy;
+using scene::SceneError;
+
+struct AccuracyOptions {
+  std::string preset = "full";
+  std::string out;
+  std::string scene;              ///< base scene file; empty = the built-in small bar
+  std::vector<std::string> set;   ///< extra overrides on the base scene
+  std::vector<std::int64_t> seeds;
+  unsigned jobs = 0;
+  double energy_tolerance = 1e-2;
+  std::string python;
+  bool no_figure = false;
+  bool dry_run = false;
+  bool quiet = false;
+};
+
+std::atomic<int> g_signal{0};
+extern "C" void on_accuracy_signal(int sig) { g_signal.store(sig); }
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string trim(std::string s) {
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ' || s.back() == '\t')) s.pop_back();
+  const auto b = s.find_first_not_of(" \t");
+  return b == std::string::npos ? std::string() : s.substr(b);
+}
+
+/// Spawns `exe args...` with stdout and stderr to `log` (stdin from /dev/null).
+pid_t spawn(const std::string& exe, std::vector<std::string> args, const fs::path& log) {
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  const std::string log_s = log.string();
+  posix_spawn_file_actions_addopen(&fa, 1, log_s.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+  pid_t pid = 0;
+  const int rc = posix_spawnp(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) throw std::runtime_error(fmt::format("cannot start {}: {}", exe, std::strerror(rc)));
+  return pid;
+}
+
+int wait_exit_code(int status) {
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+}
+
+/// Where src/figures/accuracy.py is: $CRACKLE_SOURCE_DIR/src/figures, the source tree this file
+/// was compiled from, then relative to the executable (build/<dir>/src/app/crackle or
+/// build/src/app/crackle in a source tree).
+fs::path find_figure_script() {
+  std::vector<fs::path> cands;
+  if (const char* e = std::getenv("CRACKLE_SOURCE_DIR"); e && *e) cands.push_back(fs::path(e) / "src" / "figures");
+#ifdef CRACKLE_SOURCE_DIR
+  cands.push_back(fs::path(CRACKLE_SOURCE_DIR) / "src" / "figures");
+#endif
+  cands.push_back(fs::path(__FILE__).parent_path().parent_path() / "figures");
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    cands.push_back(exe.parent_path() / ".." / ".." / ".." / "src" / "figures");
+    cands.push_back(exe.parent_path() / ".." / ".." / ".." / ".." / "src" / "figures");
+  }
+  for (const auto& c : cands)
+    if (fs::exists(c / "accuracy.py")) return (c / "accuracy.py").lexically_normal();
+  std::string tried;
+  for (const auto& c : cands) tried += "\n  " + c.lexically_normal().string();
+  throw std::runtime_error("accuracy: src/figures/accuracy.py is not in any of:" + tried +
+                           "\n(set CRACKLE_SOURCE_DIR to the source tree)");
+}
+
+std::string now_iso() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  localtime_r(&t, &tm);
+  char buf[64];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M:%S %z", &tm);
+  return buf;
+}
+
+std::string loadavg() { return trim(slurp("/proc/loadavg")); }
+
+nlohmann::json machine_info() {
+  nlohmann::json m;
+  std::string model;
+  std::istringstream cpu(slurp("/proc/cpuinfo"));
+  for (std::string line; std::getline(cpu, line);)
+    if (line.rfind("model name", 0) == 0) {
+      model = trim(line.substr(line.find(':') + 1));
+      break;
+    }
+  m["cpu"] = model;
+  m["cores"] = std::thread::hardware_concurrency();
+  utsname u{};
+  if (uname(&u) == 0) m["system"] = fmt::format("{} {} {}", u.sysname, u.release, u.machine);
+  return m;
+}
+
+std::string fmt_duration(double s) {
+  if (!(s >= 0.0) || s > 1e8) return "?";
+  const auto t = static_cast<long>(s + 0.5);
+  if (t >= 3600) return fmt::format("{}h{:02}m", t / 3600, (t % 3600) / 60);
+  if (t >= 60) return fmt::format("{}m{:02}s", t / 60, t % 60);
+  return fmt::format("{}s", t);
+}
+
+struct Job {
+  std::size_t setting = 0, seed = 0;
+  double cost = 0.0;  ///< relative estimate, to start the longest first
+  std::string rel;
+};
+
+int cmd_accuracy(const AccuracyOptions& opt) {
+  using Clock = std::chrono::steady_clock;
+  const auto t_start = Clock::now();
+  const std::string started = now_iso(), load_start = loadavg();
+  const acc::Preset preset = acc::parse_preset(opt.preset);
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const unsigned jobs = opt.jobs > 0 ? opt.jobs : cores;
+  const std::int64_t threads = std::max<std::int64_t>(1, static_cast<std::int64_t>(cores / jobs));
+
+  // The base scene: the built-in small bar, or a given scene; --set on top of either.
+  std::vector<std::string> base_ov;
+  if (opt.scene.empty()) base_ov = acc::base_overrides();
+  base_ov.insert(base_ov.end(), opt.set.begin(), opt.set.end());
+  const scene::SceneDef base = opt.scene.empty() ? scene::parse_scene("", "accuracy base scene", base_ov)
+                                                 : scene::load_scene(opt.scene, base_ov);
+  acc::Plan plan = acc::make_plan(preset, base, opt.seeds);
+  plan.base = base_ov;
+  plan.energy_tolerance = opt.energy_tolerance;
+
+  const fs::path root(opt.out);
+  const fs::path base_toml = root / "base.toml";
+  const std::string base_text = scene::to_toml(base);
+  if (fs::exists(base_toml) && slurp(base_toml) != base_text)
+    throw SceneError(fmt::format("{}: holds the study of another base scene; resuming would mix them (use another "
+                                 "-o, or remove the folder)",
+                                 base_toml.string()));
+
+  // Every run's scene is checked before anything starts.
+  std::vector<Job> todo;
+  std::size_t skipped = 0;
+  const double h_base = physics::stability_limit_h(base.integrator.scheme, base.integrator.gear_c0);
+  for (std::size_t s = 0; s < plan.settings.size(); ++s)
+    for (std::size_t k = 0; k < plan.seeds.size(); ++k) {
+      const auto& st = plan.settings[s];
+      const auto ov = acc::run_overrides(st, plan.seeds[k], threads);
+      const scene::SceneDef d = scene::parse_scene(base_text, base_toml.string(), ov);
+      const std::string rel = acc::run_folder(st, plan.seeds[k]);
+      if (fs::exists(root / rel / "summary.json")) {
+        ++skipped;
+        continue;
+      }
+      const double h = d.integrator.dt_fraction * physics::stability_limit_h(d.integrator.scheme, d.integrator.gear_c0);
+      const double a = d.specimen.cell_size / base.specimen.cell_size;
+      const double cost = (base.integrator.dt_fraction * h_base / h) * (base.plates.speed / d.plates.speed) / (a * a * a);
+      todo.push_back({s, k, cost, rel});
+    }
+  std::stable_sort(todo.begin(), todo.end(), [](const Job& x, const Job& y) { return x.cost > y.cost; });
+  const std::size_t n_total = plan.settings.size() * plan.seeds.size();
+  if (!opt.quiet || opt.dry_run)
+    std::fprintf(stderr, "crackle accuracy: preset %s, %zu settings × %zu seeds = %zu runs (%zu complete, %zu to run), "
+                 "%u at once, %lld thread(s) each\n",
+                 acc::preset_name(preset), plan.settings.size(), plan.seeds.size(), n_total, skipped, todo.size(), jobs,
+                 static_cast<long long>(threads));
+  if (opt.dry_run) {
+    for (const auto& j : todo) {
+      std::string ov;
+      for (const auto& o : plan.settings[j.setting].overrides) ov += " " + o;
+      std::printf("run %s (cost %.2g)%s\n", j.rel.c_str(), j.cost, ov.c_str());
+    }
+    return 0;
+  }
+  fs::create_directories(root);
+  io::write_text_atomic(base_toml, base_text);
+
+  struct sigaction sa {};
+  sa.sa_handler = on_accuracy_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  std::map<pid_t, std::pair<std::size_t, Clock::time_point>> running;
+  std::vector<std::string> failed;
+  std::size_t next = 0, finished = 0;
+  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t_start).count(); };
+  while (true) {
+    while (g_signal.load() == 0 && running.size() < jobs && next < todo.size()) {
+      const auto& j = todo[next];
+      const fs::path dir = root / j.rel;
+      fs::create_directories(dir.parent_path());
+      std::vector<std::string> args{"crackle", "run", fs::absolute(base_toml).string(), "-o", dir.string(), "--quiet",
+                                    "--set"};
+      const auto ov = acc::run_overrides(plan.settings[j.setting], plan.seeds[j.seed], threads);
+      args.insert(args.end(), ov.begin(), ov.end());
+      fs::path log = dir;
+      log += ".log";
+      running[spawn("/proc/self/exe", args, log)] = {next, Clock::now()};
+      ++next;
+    }
+    if (running.empty()) break;
+    int status = 0;
+    rusage ru{};
+    const pid_t pid = wait4(-1, &status, WNOHANG, &ru);
+    if (pid == 0 || (pid < 0 && errno == EINTR)) {
+      if (g_signal.load() != 0) {
+        for (const auto& [p, info] : running) kill(p, SIGTERM);
+        for (const auto& [p, info] : running) waitpid(p, &status, 0);
+        std::fprintf(stderr, "crackle accuracy: interrupted; run the same command again to resume.\n");
+        return 130;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      continue;
+    }
+    if (pid < 0) throw std::runtime_error(fmt::format("waitpid: {}", std::strerror(errno)));
+    const auto it = running.find(pid);
+    if (it == running.end()) continue;
+    const auto& j = todo[it->second.first];
+    const double wall = std::chrono::duration<double>(Clock::now() - it->second.second).count();
+    running.erase(it);
+    const int code = wait_exit_code(status);
+    ++finished;
+    fs::path log = root / j.rel;
+    log += ".log";
+    if (code == 0 && fs::exists(root / j.rel / "summary.json")) {
+      // The CPU time of the child (its own work, whatever else the machine runs), next to it.
+      const auto secs = [](const timeval& tv) { return static_cast<double>(tv.tv_sec) + 1e-6 * static_cast<double>(tv.tv_usec); };
+      const nlohmann::json cost{{"cpu_s", secs(ru.ru_utime) + secs(ru.ru_stime)}, {"user_s", secs(ru.ru_utime)},
+                                {"system_s", secs(ru.ru_stime)}, {"process_wall_s", wall}, {"max_rss_kib", ru.ru_maxrss}};
+      io::write_text_atomic(root / (j.rel + ".rusage.json"), cost.dump(2) + "\n");
+      std::error_code ec;
+      if (fs::exists(log, ec) && fs::file_size(log, ec) == 0) fs::remove(log, ec);
+    } else {
+      failed.push_back(j.rel);
+      std::fprintf(stderr, "crackle accuracy: run %s failed (exit %d); log: %s\n", j.rel.c_str(), code,
+                   log.string().c_str());
+    }
+    if (!opt.quiet)
+      std::fprintf(stderr, "crackle accuracy: %zu/%zu runs done (%s: %.0f s) | %s elapsed\n", skipped + finished,
+                   n_total, j.rel.c_str(), wall, fmt_duration(elapsed()).c_str());
+  }
+  const double runs_wall = elapsed();
+
+  // Read back. The burst window is the same in τ for every setting of a seed: t_corr_steps × the
+  // Δt of the base run of that seed (a window of t_corr_steps × each run's own Δt would make the
+  // number of bursts depend on Δt through the definition alone).
+  std::vector<double> t_corr(plan.seeds.size(), 0.0);
+  for (std::size_t k = 0; k < plan.seeds.size(); ++k) {
+    const fs::path p = root / acc::run_folder(plan.settings[0], plan.seeds[k]) / "summary.json";
+    if (!fs::exists(p)) continue;
+    const auto j = nlohmann::json::parse(slurp(p));
+    if (j.contains("dt") && j["dt"].is_number()) t_corr[k] = base.analysis.t_corr_steps * j["dt"].get<double>();
+  }
+  std::vector<std::vector<acc::RunObs>> obs(plan.settings.size(), std::vector<acc::RunObs>(plan.seeds.size()));
+  for (std::size_t s = 0; s < plan.settings.size(); ++s)
+    for (std::size_t k = 0; k < plan.seeds.size(); ++k) {
+      const fs::path dir = root / acc::run_folder(plan.settings[s], plan.seeds[k]);
+      if (!fs::exists(dir / "summary.json") || !(t_corr[k] > 0)) continue;
+      const auto j = nlohmann::json::parse(slurp(dir / "summary.json"));
+      const auto events = analysis::read_events_csv((dir / "events.csv").string());
+      obs[s][k] = acc::observe_run(j, events, t_corr[k], base.analysis.coherence * plan.settings[s].length_scale,
+                                   plan.settings[s].speed_ratio);
+      const fs::path cost = root / (acc::run_folder(plan.settings[s], plan.seeds[k]) + ".rusage.json");
+      if (fs::exists(cost)) {
+        const auto c = nlohmann::json::parse(slurp(cost));
+        if (c.contains("cpu_s") && c["cpu_s"].is_number()) obs[s][k].cpu_s = c["cpu_s"].get<double>();
+      }
+    }
+  acc::StudyResult result = acc::analyse(plan, obs);
+  result.t_corr = t_corr;
+
+  nlohmann::json j = acc::to_json(plan, result, obs);
+  j["machine"] = machine_info();
+  j["started"] = started;
+  j["finished"] = now_iso();
+  j["loadavg_start"] = load_start;
+  j["loadavg_end"] = loadavg();
+  j["jobs"] = jobs;
+  j["threads_per_run"] = threads;
+  j["runs_started"] = todo.size();
+  j["runs_skipped"] = skipped;
+  j["study_wall_s"] = runs_wall;
+  double sum_wall = 0.0;
+  for (const auto& row : obs)
+    for (const auto& r : row)
+      if (r.ok && std::isfinite(r.wall_s)) sum_wall += r.wall_s;
+  j["sum_run_wall_s"] = sum_wall;
+  io::write_text_atomic(root / "accuracy.csv", acc::to_csv(plan, result));
+  io::write_text_atomic(root / "accuracy.json", j.dump(2) + "\n");
+  io::write_text_atomic(root / "accuracy.md",
+                        fmt::format("# Accuracy study ({} preset)\n\nMachine: {} ({} cores), {}; load average {} → {}; "
+                                    "runs took {} ({} run-seconds in all, {} at once).\n",
+                                    acc::preset_name(preset), j["machine"]["cpu"].get<std::string>(), cores, started,
+                                    load_start, loadavg(), fmt_duration(runs_wall), static_cast<long>(sum_wall), jobs) +
+                            acc::to_markdown(plan, result));
+
+  int rc = failed.empty() && result.failed_runs.empty() ? 0 : 1;
+  if (!opt.no_figure) {
+    const fs::path script = find_figure_script();
+    std::string python = opt.python;
+    if (python.empty()) {
+      const char* e = std::getenv("CRACKLE_PYTHON");
+      python = (e && *e) ? e : "/usr/bin/python3";
+    }
+    const fs::path log = root / "accuracy_figure.log";
+    const pid_t pid = spawn(python, {python, script.string(), (root / "accuracy.csv").string(), (root / "accuracy").string()},
+                            log);
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    const int code = wait_exit_code(status);
+    if (code != 0 || !fs::exists(root / "accuracy.png")) {
+      std::fprintf(stderr, "crackle accuracy: the figure script failed (exit %d):\n%s\n", code, slurp(log).c_str());
+      rc = 1;
+    } else {
+      std::error_code ec;
+      fs::remove(log, ec);
+    }
+  }
+
+  if (!opt.quiet) {
+    std::printf("crackle accuracy: %zu runs (%zu run now, %zu skipped) in %s; outputs in %s/ (accuracy.csv, "
+                "accuracy.json, accuracy.md%s)\n",
+                n_total, todo.size(), skipped, fmt_duration(runs_wall).c_str(), root.c_str(),
+                opt.no_figure ? "" : ", accuracy.png, accuracy.pdf");
+    for (const auto& f : result.families) {
+      if (f.knob == "effects") continue;
+      std::printf("  %s: %s\n", f.knob.c_str(),
+                  f.recommended ? fmt::format("{} ({:.1f} s/run; reference {}: {:.1f} s/run)",
+                                              f.members[*f.recommended].value, f.members[*f.recommended].wall_s,
+                                              f.members[f.reference].value, f.members[f.reference].wall_s)
+                                      .c_str()
+                                : "no setting below the scatter");
+    }
+    std::string drop;
+    for (const auto& e : result.droppable_effects) drop += " " + e;
+    std::printf("  effects that can be left out:%s\n", drop.empty() ? " none" : drop.c_str());
+  }
+  if (!result.failed_runs.empty()) {
+    std::string list;
+    for (const auto& f : result.failed_runs) list += "\n  " + (root / f).string();
+    std::fprintf(stderr, "crackle accuracy: error: %zu run(s) incomplete (their observables are missing):%s\n",
+                 result.failed_runs.size(), list.c_str());
+  }
+  return rc;
+}
+
+const RegisterCommand reg_accuracy{
+    {"accuracy", "accuracy against cost: Δt, integrator, v0, resolution and each effect vs a reference (issue 6)", 70,
+     [](CLI::App& sub) {
+       auto opt = std::make_shared<AccuracyOptions>();
+       sub.add_option("-o,--out", opt->out, "study folder: DIR/<setting>/seed=<k>, accuracy.{csv,json,md,png,pdf}")
+           ->required();
+       sub.add_option("--preset", opt->preset, "ci (reduced, ≈ 5 min on 2 cores) or full")
+           ->check(CLI::IsMember({"ci", "full"}))
+           ->capture_default_str();
+       sub.add_option("-j,--jobs", opt->jobs, "runs at once (0 = number of cores)")->capture_default_str();
+       sub.add_option("--seeds", opt->seeds, "seeds (specimen.seed = breaking.seed = k; default: the preset's)");
+       sub.add_option("--scene", opt->scene, "base scene (default: the built-in 30 × 12 l_p bar of docs/accuracy.md)");
+       sub.add_option("--set", opt->set, "override keys of the base scene: --set section.key=value ...")->take_all();
+       sub.add_option("--energy-tolerance", opt->energy_tolerance,
+                      "accepted |energy residual| / plate work of a setting (the residual's own criterion)")
+           ->check(CLI::PositiveNumber)
+           ->capture_default_str();
+       sub.add_option("--python", opt->python, "Python with matplotlib (default $CRACKLE_PYTHON or /usr/bin/python3)");
+       sub.add_flag("--no-figure", opt->no_figure, "do not draw accuracy.png/.pdf");
+       sub.add_flag("-n,--dry-run", opt->dry_run, "print the runs still to do; start nothing");
+       sub.add_flag("-q,--quiet", opt->quiet, "no progress lines");
+       return std::function<int()>([opt] { return cmd_accuracy(*opt); });
+     }}};
+
+}  // namespace
+}  // namespace crackle::app

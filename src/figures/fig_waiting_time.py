@@ -1,0 +1,55 @@
+"""Figs. 8, 9: waiting-time distributions P(T) (end-to-start, unfiltered burst sequence) per m.
+Main panel: low disorder (m above the split) with the pooled MLE of f on T ≥ T_min; inset: high
+disorder with its own pooled fit (waiting_time_<limit>.pdf/png)."""
+from common import LIMITS, Fits, colours, curve, dirs, plt, pm, points, read, read_json, save, select, system_note, group_ms
+
+analysis, out = dirs()
+hist = read(analysis, "waiting_time.csv")
+curves = read(analysis, "curves.csv")
+fits = Fits(analysis)
+meta = read_json(analysis)
+split = meta["options"]["high_disorder_m"]
+
+
+def panel(ax, limit, ms, cols, pool, small=False):
+    for m, c in zip(ms, cols):
+        x, y, e = points(select(hist, limit=limit, pool="m", m=m, variant="end_to_start"))
+        ax.errorbar(x, y, yerr=e, fmt="o", ms=2.5 if small else 4, color=c, label=f"m = {m:g}", lw=0.6)
+    p = fits.get(limit, pool, None, "waiting_time", "powerlaw_stretched_cutoff", "mle")
+    cx, cy = curve(curves, limit=limit, pool=pool, observable="waiting_time", model="powerlaw_stretched_cutoff",
+                   method="mle")
+    if p and cx:
+        ax.plot(cx, cy, "k-", lw=1, label=rf"{pool} pool: $\tau_T$ = {pm(p, 'tau')}, $\delta$ = {pm(p, 'delta')}")
+    g = fits.get(limit, pool, None, "waiting_time", "gamma_truncated", "mle")
+    gx, gy = curve(curves, limit=limit, pool=pool, observable="waiting_time", model="gamma_truncated")
+    if g and gx and not small:
+        ax.plot(gx, gy, "k:", lw=1, label=rf"gamma: k = {pm(g, 'k')}")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+
+
+for limit in LIMITS:
+    ms = group_ms(meta, limit)
+    if not ms:
+        continue
+    cols = dict(zip(ms, colours(len(ms))))
+    low = [m for m in ms if m > split]
+    high = [m for m in ms if m <= split]
+    main, inset = (low, high) if low else (high, [])
+    fig, ax = plt.subplots()
+    panel(ax, limit, main, [cols[m] for m in main], "low" if low else "high")
+    ax.set_xlabel(r"waiting time $T$ [$\tau$]")
+    ax.set_ylabel(r"$P(T)$")
+    pa = fits.get(limit, "all", None, "waiting_time", "powerlaw_stretched_cutoff", "mle")
+    ax.set_title(f"{limit} limit: {'low' if low else 'high'} disorder (m > {split:g})" if low else
+                 f"{limit} limit: high disorder (m ≤ {split:g})", fontsize=9)
+    if pa:
+        ax.text(0.02, 0.02, rf"all m: $\tau_T$ = {pm(pa, 'tau')}", transform=ax.transAxes, fontsize=7)
+    ax.legend(loc="lower left", bbox_to_anchor=(0.0, 0.06), title=system_note(meta, limit), title_fontsize=7)
+    if inset:
+        ins = ax.inset_axes([0.6, 0.6, 0.38, 0.38])
+        panel(ins, limit, inset, [cols[m] for m in inset], "high", small=True)
+        ins.tick_params(labelsize=6)
+        ph = fits.get(limit, "high", None, "waiting_time", "powerlaw_stretched_cutoff", "mle")
+        ins.set_title(rf"high disorder (m ≤ {split:g})" + (rf": $\tau_T$ = {pm(ph, 'tau')}" if ph else ""), fontsize=6)
+    save(fig, out, f"waiting_time_{limit}")
