@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace crackle::geometry {
 
@@ -99,7 +100,336 @@ AreaCentroid area_centroid(const std::vector<Vec2>& poly) {
   return {0.5 * a2, o + sum / (3.0 * a2)};
 }
 
+// ---- allocation-free overlap --------------------------------------------------------------
+//
+// The same Sutherland–Hodgman step as clip_step<true>, on fixed arrays: the signed distances
+// of all vertices are computed first, so that a step which cuts nothing (all d ≥ 0: the
+// output would be the input, rotated by one vertex) is skipped without copying, and one that
+// keeps nothing (all d < 0) ends the clipping. The emitted points and their labels are the
+// ones clip_step would emit.
+struct Ring {
+  double x[kMaxStackVertices], y[kMaxStackVertices];
+  int lab[kMaxStackVertices];
+  std::size_t n = 0;
+};
+
+enum class StepResult { unchanged, clipped, empty };
+
+inline StepResult ring_clip(const Ring& in, double ax, double ay, double bx, double by, int clip_label,
+                            Ring& out) {
+  const double abx = bx - ax, aby = by - ay;
+  const std::size_t m = in.n;
+  double d[kMaxStackVertices];
+  double dmin = std::numeric_limits<double>::infinity(), dmax = -dmin;
+  for (std::size_t k = 0; k < m; ++k) {
+    d[k] = abx * (in.y[k] - ay) - aby * (in.x[k] - ax);  // cross(b - a, x - a)
+    dmin = std::min(dmin, d[k]);
+    dmax = std::max(dmax, d[k]);
+  }
+  if (dmin >= 0.0) return StepResult::unchanged;
+  if (dmax < 0.0) return StepResult::empty;
+  std::size_t o = 0;
+  auto emit = [&](double x, double y, int label) {
+    out.x[o] = x;
+    out.y[o] = y;
+    out.lab[o] = label;
+    ++o;
+  };
+  double dp = d[m - 1];
+  for (std::size_t k = 0; k < m; ++k) {
+    const std::size_t kp = (k == 0) ? m - 1 : k - 1;
+    const double dr = d[k];
+    const int lab = in.lab[kp];
+    if (dp >= 0.0) {
+      if (dr >= 0.0) {
+        emit(in.x[kp], in.y[kp], lab);
+      } else if (dp > 0.0) {
+        emit(in.x[kp], in.y[kp], lab);
+        const double s = dp / (dp - dr);
+        emit(in.x[kp] + s * (in.x[k] - in.x[kp]), in.y[kp] + s * (in.y[k] - in.y[kp]), clip_label);
+      } else {
+        emit(in.x[kp], in.y[kp], clip_label);
+      }
+    } else if (dr > 0.0) {
+      const double s = dp / (dp - dr);
+      emit(in.x[kp] + s * (in.x[k] - in.x[kp]), in.y[kp] + s * (in.y[k] - in.y[kp]), lab);
+    }
+    dp = dr;
+  }
+  out.n = o;
+  return o < 3 ? StepResult::empty : StepResult::clipped;
+}
+
+/// Area, centroid, crossings, chord and normal of the overlap polygon, as in overlap(); the
+/// polygon is given as coordinate and label arrays.
+void finish_overlap(const double* x, const double* y, const int* lab, std::size_t m, const Vec2& Ri,
+                    const Vec2& Rj, double min_area, Overlap& o) {
+  o = Overlap{};
+  // Area and centroid relative to the first vertex (see area_centroid).
+  const double ox = x[0], oy = y[0];
+  double a2 = 0.0, sx = 0.0, sy = 0.0;
+  for (std::size_t k = 1; k + 1 < m; ++k) {
+    const double px = x[k] - ox, py = y[k] - oy, qx = x[k + 1] - ox, qy = y[k + 1] - oy;
+    const double c = px * qy - py * qx;
+    a2 += c;
+    sx += (px + qx) * c;
+    sy += (py + qy) * c;
+  }
+  if (a2 == 0.0) {
+    o.centroid = Vec2(ox, oy);
+  } else {
+    o.area = 0.5 * a2;
+    o.centroid = Vec2(ox + sx / (3.0 * a2), oy + sy / (3.0 * a2));
+  }
+  if (!(o.area >= min_area)) return;
+  o.valid = true;
+
+  // Crossings: vertices whose incoming and outgoing edges lie on different polygons. The
+  // farthest pair in index order (first pair wins ties).
+  std::size_t cross_at[kMaxStackVertices];
+  std::size_t count = 0;
+  bool prev = from_P(lab[m - 1]);
+  for (std::size_t k = 0; k < m; ++k) {
+    const bool here = from_P(lab[k]);
+    if (here != prev) cross_at[count++] = k;
+    prev = here;
+  }
+  double best = -1.0;
+  std::size_t ba = 0, bb = 0;
+  for (std::size_t p = 0; p < count; ++p)
+    for (std::size_t q = p + 1; q < count; ++q) {
+      const std::size_t a = cross_at[p], b = cross_at[q];
+      const double dx = x[b] - x[a], dy = y[b] - y[a];
+      const double d2 = dx * dx + dy * dy;
+      if (d2 > best) {
+        best = d2;
+        ba = a;
+        bb = b;
+      }
+    }
+  o.n_crossings = static_cast<int>(count);
+  const Vec2 dij = Rj - Ri;
+  if (count >= 2 && best > 1e-18 * o.area) {
+    o.s1 = Vec2(x[ba], y[ba]);
+    o.s2 = Vec2(x[bb], y[bb]);
+    const Vec2 chord = o.s2 - o.s1;
+    o.normal = Vec2(chord.y(), -chord.x()) / std::sqrt(best);
+    if (o.normal.dot(dij) < 0.0) o.normal = -o.normal;
+  } else {
+    if (count >= 2) o.n_crossings = 1;
+    o.s1 = o.s2 = o.centroid;
+    const double d = dij.norm();
+    o.normal = d > 0.0 ? Vec2(dij / d) : Vec2(1.0, 0.0);
+  }
+}
+
+Overlap overlap_vectors(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const Vec2& Ri,
+                        const Vec2& Rj, double min_area, Scratch& s);
+
 }  // namespace
+
+Overlap overlap_from_edge(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const Vec2& Ri,
+                          const Vec2& Rj, double min_area, std::size_t first_edge) {
+  const std::size_t ni = Pi.size(), nq = Pj.size();
+  if (ni + nq > kMaxStackVertices || ni < 3 || nq < 3) {
+    thread_local Scratch big;
+    return overlap_vectors(Pi, Pj, Ri, Rj, min_area, big);
+  }
+  Ring r0, r1;
+  Ring* cur = &r0;
+  Ring* nxt = &r1;
+  for (std::size_t k = 0; k < ni; ++k) {
+    r0.x[k] = Pi[k].x();
+    r0.y[k] = Pi[k].y();
+    r0.lab[k] = static_cast<int>(k);
+  }
+  r0.n = ni;
+  // Bounding box of the current polygon (centre c, half extents h): over the box,
+  // cross(e, x - a) ≥ cross(e, c - a) - |e_x| h_y - |e_y| h_x, so a positive bound proves that
+  // the step cuts nothing, at the cost of one cross product instead of one per vertex.
+  bool have_box = false;
+  double cx = 0.0, cy = 0.0, hx = 0.0, hy = 0.0;
+  std::size_t k = first_edge % nq;
+  for (std::size_t t = 0; t < nq; ++t) {
+    const std::size_t k1 = k + 1 == nq ? 0 : k + 1;
+    const double ax = Pj[k].x(), ay = Pj[k].y(), bx = Pj[k1].x(), by = Pj[k1].y();
+    if (t > 0) {  // the first edge is chosen to cut
+      if (!have_box) {
+        double xlo = cur->x[0], xhi = xlo, ylo = cur->y[0], yhi = ylo;
+        for (std::size_t v = 1; v < cur->n; ++v) {
+          xlo = std::min(xlo, cur->x[v]);
+          xhi = std::max(xhi, cur->x[v]);
+          ylo = std::min(ylo, cur->y[v]);
+          yhi = std::max(yhi, cur->y[v]);
+        }
+        cx = 0.5 * (xlo + xhi);
+        cy = 0.5 * (ylo + yhi);
+        hx = 0.5 * (xhi - xlo);
+        hy = 0.5 * (yhi - ylo);
+        have_box = true;
+      }
+      const double ex = bx - ax, ey = by - ay;
+      if (ex * (cy - ay) - ey * (cx - ax) - std::abs(ex) * hy - std::abs(ey) * hx > 0.0) {
+        k = k1;
+        continue;
+      }
+    }
+    const StepResult res = ring_clip(*cur, ax, ay, bx, by, -static_cast<int>(k) - 1, *nxt);
+    if (res == StepResult::empty) return Overlap{};
+    if (res == StepResult::clipped) {
+      std::swap(cur, nxt);
+      have_box = false;
+    }
+    k = k1;
+  }
+  Overlap o;
+  finish_overlap(cur->x, cur->y, cur->lab, cur->n, Ri, Rj, min_area, o);
+  return o;
+}
+
+// Certificate of two neighbours (used by neighbour_overlap and by the World's tension test).
+//
+// Let L_j be the line of j's shared edge, e_j its direction (CCW in j, so j is on its left) and
+// d_j(x) = cross(e_j, x - Q_j0) the signed distance times |e_j| (> 0: inside j's line). A
+// vertex v of P_i is the image of its rest position: v = P_i0 + R(φ_i) u with u = v⁰ - P⁰_i0,
+// and e_j = R(φ_j) e⁰_j, so
+//   d_j(v) = d_j(P_i0) + cross(e⁰_j, R(Δ) u),  Δ = φ_i - φ_j.
+// With |R(Δ) u - u| ≤ |Δ| |u| and c_v = -cross(e⁰_j, u)/|e⁰_j| (the rest distance of v from L_j,
+// > 0 on i's side):
+//   d_j(v) ≤ d_j(P_i0) - |e⁰_j| (c_v - |u| |Δ|).
+// With kappa ≤ ½ min_v c_v/|u_v| and |Δ| ≤ kappa, c_v - |u||Δ| ≥ ½ c_v, so every vertex other
+// than i0, i0 + 1 is strictly outside L_j once d_j(P_i0) < margin_i = ½ |e⁰_j| min_v c_v. The
+// same with the roles of i and j exchanged gives margin_j (vertices of P_j outside L_i, with
+// reference vertex P_j0). The bounds need only the rest shapes; a vertex on the other's line
+// at rest (c_v ≤ 0: a degenerate cell) leaves no certificate.
+SharedEdgeCert shared_edge_certificate(std::span<const Vec2> Pi, std::span<const Vec2> Pj, std::int32_t i0,
+                                       std::int32_t j0) {
+  SharedEdgeCert c;
+  const std::size_t ni = Pi.size(), nj = Pj.size();
+  if (i0 < 0 || j0 < 0 || ni < 3 || nj < 3) return c;
+  auto side = [](std::span<const Vec2> P, std::size_t a, std::span<const Vec2> Q, std::size_t q0,
+                 double& kappa, double& margin) {
+    // Vertices of P other than a, a + 1, against the edge line q0 → q0 + 1 of Q.
+    const Vec2 e = Q[(q0 + 1) % Q.size()] - Q[q0];
+    const double el = e.norm();
+    double kmin = std::numeric_limits<double>::infinity(), cmin = kmin;
+    for (std::size_t k = 0; k < P.size(); ++k) {
+      if (k == a || k == (a + 1) % P.size()) continue;
+      const Vec2 u = P[k] - P[a];
+      const double cv = -cross(e, u) / el;
+      if (!(cv > 0.0)) return false;
+      kmin = std::min(kmin, cv / u.norm());
+      cmin = std::min(cmin, cv);
+    }
+    kappa = 0.5 * kmin;
+    margin = 0.5 * el * cmin;
+    return true;
+  };
+  double ki = 0.0, kj = 0.0;
+  if (!side(Pi, static_cast<std::size_t>(i0), Pj, static_cast<std::size_t>(j0), ki, c.margin_i)) return c;
+  if (!side(Pj, static_cast<std::size_t>(j0), Pi, static_cast<std::size_t>(i0), kj, c.margin_j)) return c;
+  c.i0 = i0;
+  c.j0 = j0;
+  c.kappa = std::min(ki, kj);
+  return c;
+}
+
+NeighbourResult neighbour_overlap(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const Vec2& Ri,
+                                  const Vec2& Rj, double delta_phi, const SharedEdgeCert& cert,
+                                  double min_area, Overlap& out) {
+  if (!(std::abs(delta_phi) <= cert.kappa)) return NeighbourResult::generic;
+  const std::size_t ni = Pi.size(), nj = Pj.size();
+  const auto i0 = static_cast<std::size_t>(cert.i0), j0 = static_cast<std::size_t>(cert.j0);
+  const std::size_t i1 = i0 + 1 == ni ? 0 : i0 + 1, j1 = j0 + 1 == nj ? 0 : j0 + 1;
+  // d_j of i's shared-edge end points (the same expression as ring_clip's).
+  const double ax = Pj[j0].x(), ay = Pj[j0].y();
+  const double ex = Pj[j1].x() - ax, ey = Pj[j1].y() - ay;
+  auto dj = [&](const Vec2& v) { return ex * (v.y() - ay) - ey * (v.x() - ax); };
+  const double d0 = dj(Pi[i0]), d1 = dj(Pi[i1]);
+  if (!(d0 < cert.margin_i)) return NeighbourResult::generic;
+  if (d0 <= 0.0 && d1 <= 0.0) return NeighbourResult::separated;  // L_j separates
+  // j's far vertices outside L_i: d_i(P_j0) < margin_j.
+  const double fx = Pi[i1].x() - Pi[i0].x(), fy = Pi[i1].y() - Pi[i0].y();
+  if (!(fx * (Pj[j0].y() - Pi[i0].y()) - fy * (Pj[j0].x() - Pi[i0].x()) < cert.margin_j))
+    return NeighbourResult::generic;
+  // P_i ∩ H(L_j): the chain i_prev → i0 → i1 → i_next (the other vertices are outside L_j),
+  // as a ring for the Sutherland–Hodgman step; its closing edge joins two outside vertices and
+  // emits nothing, so the emitted points are those of the step on the whole P_i.
+  const std::size_t ip = i0 == 0 ? ni - 1 : i0 - 1, in = i1 + 1 == ni ? 0 : i1 + 1;
+  Ring r0, r1, r2;
+  const std::size_t idx[4] = {ip, i0, i1, in};
+  const std::size_t m = ni == 3 ? 3 : 4;
+  double d[4];
+  for (std::size_t k = 0; k < m; ++k) {
+    r0.x[k] = Pi[idx[k]].x();
+    r0.y[k] = Pi[idx[k]].y();
+    r0.lab[k] = static_cast<int>(idx[k]);
+    d[k] = k == 1 ? d0 : (k == 2 ? d1 : dj(Pi[idx[k]]));
+  }
+  if (!(d[0] < 0.0) || !(d[m - 1] < 0.0)) return NeighbourResult::generic;
+  r0.n = m;
+  {
+    // The Sutherland–Hodgman step of ring_clip with the distances already known.
+    std::size_t o = 0;
+    const int clip_label = -static_cast<int>(j0) - 1;
+    double dp = d[m - 1];
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::size_t kp = (k == 0) ? m - 1 : k - 1;
+      const double dr = d[k];
+      const int lab = r0.lab[kp];
+      auto emit = [&](double x, double y, int label) {
+        r1.x[o] = x;
+        r1.y[o] = y;
+        r1.lab[o] = label;
+        ++o;
+      };
+      if (dp >= 0.0) {
+        if (dr >= 0.0) {
+          emit(r0.x[kp], r0.y[kp], lab);
+        } else if (dp > 0.0) {
+          emit(r0.x[kp], r0.y[kp], lab);
+          const double sp = dp / (dp - dr);
+          emit(r0.x[kp] + sp * (r0.x[k] - r0.x[kp]), r0.y[kp] + sp * (r0.y[k] - r0.y[kp]), clip_label);
+        } else {
+          emit(r0.x[kp], r0.y[kp], clip_label);
+        }
+      } else if (dr > 0.0) {
+        const double sp = dp / (dp - dr);
+        emit(r0.x[kp] + sp * (r0.x[k] - r0.x[kp]), r0.y[kp] + sp * (r0.y[k] - r0.y[kp]), lab);
+      }
+      dp = dr;
+    }
+    r1.n = o;
+    if (o < 3) {
+      out = Overlap{};
+      return NeighbourResult::computed;
+    }
+  }
+  // Then j's edges after and before the shared one, in the order of overlap_from_edge.
+  Ring* cur = &r1;
+  Ring* nxt = &r2;
+  const std::size_t j2 = j1 + 1 == nj ? 0 : j1 + 1, jp = j0 == 0 ? nj - 1 : j0 - 1;
+  const std::size_t edges[2][2] = {{j1, j2}, {jp, j0}};
+  for (const auto& e : edges) {
+    const StepResult res = ring_clip(*cur, Pj[e[0]].x(), Pj[e[0]].y(), Pj[e[1]].x(), Pj[e[1]].y(),
+                                     -static_cast<int>(e[0]) - 1, *nxt);
+    if (res == StepResult::empty) {
+      out = Overlap{};
+      return NeighbourResult::computed;
+    }
+    if (res == StepResult::clipped) std::swap(cur, nxt);
+  }
+  finish_overlap(cur->x, cur->y, cur->lab, cur->n, Ri, Rj, min_area, out);
+  return NeighbourResult::computed;
+}
+
+int find_separating_edge(std::span<const Vec2> Pi, std::span<const Vec2> Pj) {
+  for (std::size_t k = 0; k < Pi.size(); ++k)
+    if (edge_separates(Pi, k, Pj)) return static_cast<int>(k);
+  for (std::size_t k = 0; k < Pj.size(); ++k)
+    if (edge_separates(Pj, k, Pi)) return static_cast<int>(Pi.size() + k);
+  return -1;
+}
 
 void clip_convex(std::span<const Vec2> P, std::span<const Vec2> Q, std::vector<Vec2>& out,
                  std::vector<Vec2>& scratch) {
@@ -109,6 +439,14 @@ void clip_convex(std::span<const Vec2> P, std::span<const Vec2> Q, std::vector<V
 
 Overlap overlap(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const Vec2& Ri,
                 const Vec2& Rj, double min_area, Scratch& s) {
+  if (Pi.size() + Pj.size() <= kMaxStackVertices && Pi.size() >= 3 && Pj.size() >= 3)
+    return overlap_from_edge(Pi, Pj, Ri, Rj, min_area, 0);
+  return overlap_vectors(Pi, Pj, Ri, Rj, min_area, s);
+}
+
+namespace {
+Overlap overlap_vectors(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const Vec2& Ri,
+                        const Vec2& Rj, double min_area, Scratch& s) {
   Overlap o;
   clip_all<true>(Pi, Pj, s.poly, s.edge, s.tmp, s.tmp_edge);
   if (s.poly.empty()) return o;
@@ -153,6 +491,7 @@ Overlap overlap(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const Vec2& 
   }
   return o;
 }
+}  // namespace
 
 Aabb bounding_box(std::span<const Vec2> poly) {
   Aabb b;

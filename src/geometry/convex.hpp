@@ -6,6 +6,7 @@
 
 #include "geometry/polygon.hpp"
 
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -57,6 +58,71 @@ struct Overlap {
 /// So n_crossings != 2 flags every case the caller may want to log.
 Overlap overlap(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const Vec2& Ri,
                 const Vec2& Rj, double min_area, Scratch& scratch);
+
+/// Largest |P_i| + |P_j| that overlap_from_edge() handles in its fixed stack buffers (a convex
+/// n-gon clipped by m half-planes has at most n + m vertices); larger pairs take the
+/// allocating path of overlap().
+inline constexpr std::size_t kMaxStackVertices = 64;
+
+/// overlap() without heap buffers, clipping P_i by the edges of P_j in the cyclic order
+/// first_edge, first_edge + 1, … (edge k runs from Pj[k] to Pj[k + 1]). The overlap polygon is
+/// the same set whatever the order; only the round-off of its vertices (hence of A and c_O, at
+/// the level of the machine epsilon of the coordinates) depends on it. Starting with the edge
+/// that cuts most — for bonded neighbours, P_j's side of the shared edge — leaves a small
+/// polygon for the remaining steps. A clip step whose half-plane contains the whole current
+/// polygon leaves it unchanged and is skipped.
+Overlap overlap_from_edge(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const Vec2& Ri,
+                          const Vec2& Rj, double min_area, std::size_t first_edge);
+
+/// Two tessellation neighbours i and j that shared an edge at rest: the edge runs from vertex
+/// i0 to i0 + 1 of P_i (CCW in i) and from j0 to j0 + 1 of P_j (CCW in j, so the opposite way).
+/// The bounds below certify, from the rest shapes alone, which vertices can cross the other
+/// polygon's shared-edge line while the relative rotation Δ = φ_i - φ_j stays small
+/// (derivation at shared_edge_certificate in convex.cpp).
+struct SharedEdgeCert {
+  std::int32_t i0 = -1, j0 = -1;  ///< -1: no certificate (the generic path is used)
+  double kappa = -1.0;            ///< the bounds hold while |Δ| ≤ kappa [rad]
+  double margin_i = 0.0;          ///< d_j(P_i[i0]) < margin_i: only i0, i0 + 1 of P_i can lie inside j's line
+  double margin_j = 0.0;          ///< d_i(P_j[j0]) < margin_j: only j0, j0 + 1 of P_j can lie inside i's line
+};
+
+/// The certificate of two neighbours from their rest vertices (any common frame, φ = 0).
+SharedEdgeCert shared_edge_certificate(std::span<const Vec2> Pi_rest, std::span<const Vec2> Pj_rest,
+                                       std::int32_t i0, std::int32_t j0);
+
+enum class NeighbourResult {
+  separated,  ///< zero overlap, certified
+  computed,   ///< `out` holds the overlap (valid or not, as overlap() would decide)
+  generic,    ///< the certificate does not apply now: use overlap_from_edge(..., j0)
+};
+
+/// Overlap of two neighbours near their rest configuration, in O(1): when the certificate
+/// holds, O = P_i ∩ P_j is the intersection of the six half-planes of the two shared-edge
+/// lines and the four edges adjacent to them, so only the chain around the shared edge of
+/// P_i is clipped, by the shared edge of P_j and its two neighbours. The vertices of O are
+/// those overlap_from_edge(Pi, Pj, ..., j0) computes (same operands, same order), so the
+/// two agree to the round-off of the area and centroid sums.
+NeighbourResult neighbour_overlap(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const Vec2& Ri,
+                                  const Vec2& Rj, double delta_phi, const SharedEdgeCert& cert,
+                                  double min_area, Overlap& out);
+
+/// True when every vertex of Q lies on the closed outer side of the line of edge k of the CCW
+/// convex polygon P (from P[k] to P[k + 1]): that line separates P and Q, touching included,
+/// so their overlap area is zero. The cheap test of a cached separating edge.
+inline bool edge_separates(std::span<const Vec2> P, std::size_t k, std::span<const Vec2> Q) {
+  const Vec2& a = P[k];
+  const Vec2& b = P[k + 1 == P.size() ? 0 : k + 1];
+  const double ex = b.x() - a.x(), ey = b.y() - a.y();
+  for (const Vec2& v : Q)
+    if (ex * (v.y() - a.y()) - ey * (v.x() - a.x()) > 0.0) return false;
+  return true;
+}
+
+/// A separating edge line of two convex CCW polygons (separating axis theorem restricted to
+/// edge normals, which suffices for polygons): k < |Pi| names edge k of Pi, |Pi| + k edge k of
+/// Pj; -1 when none separates, i.e. when the interiors overlap (for convex polygons with
+/// disjoint interiors some edge line of one of them separates them).
+int find_separating_edge(std::span<const Vec2> Pi, std::span<const Vec2> Pj);
 
 /// Axis-aligned bounding box, the cheap early-out before clipping.
 struct Aabb {

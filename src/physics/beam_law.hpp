@@ -5,6 +5,7 @@
 
 #include "geometry/polygon.hpp"
 #include "model/events.hpp"
+#include "physics/fast_math.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -35,6 +36,7 @@ struct BeamResult {
   double m_i = 0.0, m_j = 0.0;
   double eps = 0.0, theta1 = 0.0, theta2 = 0.0;  ///< elastic ε, Θ1, Θ2
   double energy = 0.0;                           ///< elastic U_b
+  double power = 0.0;                            ///< Kelvin–Voigt dissipation (0 without it)
 };
 
 /// Angle reduced to (-π, π]. Θ = φ - β is wrapped (not β alone) so that a bonded cluster that
@@ -49,8 +51,11 @@ inline double wrap_angle(double a) {
 /// Beam force law.
 ///
 /// Kinematics (§5.2): d = x_j - x_i, l = |d|, e = d/l, e⊥ = ẑ×e; chord rotation
-/// β = angle(d) - angle0; ε = (l - l0)/l0; Θ1 = φ_i - β, Θ2 = φ_j - β, both wrapped to
-/// (-π, π] (grains start at φ = 0). Wrapping adds a constant 2πk, so the gradient is unchanged.
+/// β = atan2(e0 × d, e0 · d) with e0 = (cos angle0, sin angle0) the rest chord direction, i.e.
+/// the angle from e0 to d in (-π, π] (an argument near zero, so that the polynomial of
+/// chord_atan2 applies and β carries no round-off of angle0); ε = (l - l0)/l0;
+/// Θ1 = φ_i - β, Θ2 = φ_j - β, both wrapped to (-π, π] (grains start at φ = 0). Wrapping adds
+/// a constant 2πk, so the gradient is unchanged.
 ///
 /// Energy (§5.4): U = ½ EA l0 ε² + (2EI/l0)(Θ1² + Θ1Θ2 + Θ2²).
 ///
@@ -65,40 +70,54 @@ inline double wrap_angle(double a) {
 ///
 /// Kelvin–Voigt (KelvinVoigt = true, §5.5): N, M, Q are evaluated at (ε + ηε̇, Θ1 + ηΘ̇1,
 /// Θ2 + ηΘ̇2), with ε̇ = e·(v_j - v_i)/l0, β̇ = e⊥·(v_j - v_i)/l, Θ̇k = ω_k - β̇. A rigid motion
-/// has ε̇ = Θ̇k = 0, so it is undamped. The reported ε, Θ and U are the elastic ones.
+/// has ε̇ = Θ̇k = 0, so it is undamped. The reported ε, Θ and U are the elastic ones; `power`
+/// is the dissipated power η ṡᵀ K ṡ with s = (ε, Θ1, Θ2) and K = diag(EA l0) ⊕ (EI/l0)[[4,2],[2,4]].
+///
+/// This overload takes the rest direction e0 precomputed (the World keeps it per beam).
 template <bool KelvinVoigt>
-inline BeamResult beam_force(const Vec2& xi, const Vec2& xj, double phi_i, double phi_j,
-                             const BeamRest& b, const BeamRates& rates = {}) {
+inline BeamResult beam_force_e0(const Vec2& xi, const Vec2& xj, double phi_i, double phi_j,
+                                const BeamRest& b, const Vec2& e0, const BeamRates& rates = {}) {
   BeamResult r;
-  const Vec2 d = xj - xi;
-  const double l = d.norm();
-  const Vec2 e = d / l;
-  const Vec2 ep(-e.y(), e.x());
-  const double beta = std::atan2(d.y(), d.x()) - b.angle0;
+  const double dx = xj.x() - xi.x(), dy = xj.y() - xi.y();
+  const double l = std::sqrt(dx * dx + dy * dy);
+  const double il = 1.0 / l;                // one division for e, β̇ and Q
+  const double ex = dx * il, ey = dy * il;  // e; e⊥ = (-ey, ex)
+  const double beta = chord_atan2(e0.x() * dy - e0.y() * dx, e0.x() * dx + e0.y() * dy);
 
   r.eps = (l - b.l0) / b.l0;
   r.theta1 = wrap_angle(phi_i - beta);
   r.theta2 = wrap_angle(phi_j - beta);
+  const double k = b.EI / b.l0;
   r.energy = 0.5 * b.EA * b.l0 * r.eps * r.eps +
-             (2.0 * b.EI / b.l0) *
-                 (r.theta1 * r.theta1 + r.theta1 * r.theta2 + r.theta2 * r.theta2);
+             (2.0 * b.EI / b.l0) * (r.theta1 * r.theta1 + r.theta1 * r.theta2 + r.theta2 * r.theta2);
 
   double eps = r.eps, t1 = r.theta1, t2 = r.theta2;
   if constexpr (KelvinVoigt) {
-    const Vec2 dv = rates.vj - rates.vi;
-    const double beta_dot = ep.dot(dv) / l;
-    eps += rates.eta * e.dot(dv) / b.l0;
-    t1 += rates.eta * (rates.omega_i - beta_dot);
-    t2 += rates.eta * (rates.omega_j - beta_dot);
+    const double dvx = rates.vj.x() - rates.vi.x(), dvy = rates.vj.y() - rates.vi.y();
+    const double eps_dot = (ex * dvx + ey * dvy) / b.l0;
+    const double beta_dot = (ex * dvy - ey * dvx) * il;
+    const double t1_dot = rates.omega_i - beta_dot, t2_dot = rates.omega_j - beta_dot;
+    eps += rates.eta * eps_dot;
+    t1 += rates.eta * t1_dot;
+    t2 += rates.eta * t2_dot;
+    r.power = rates.eta * (b.EA * b.l0 * eps_dot * eps_dot +
+                           4.0 * b.EI / b.l0 * (t1_dot * t1_dot + t1_dot * t2_dot + t2_dot * t2_dot));
   }
-  const double k = b.EI / b.l0;
   const double N = b.EA * eps;
-  const double Q = 6.0 * k * (t1 + t2) / l;
+  const double Q = 6.0 * k * (t1 + t2) * il;
   r.m_i = -k * (4.0 * t1 + 2.0 * t2);
   r.m_j = -k * (2.0 * t1 + 4.0 * t2);
-  r.f_j = Q * ep - N * e;
+  r.f_j = Vec2(-Q * ey - N * ex, Q * ex - N * ey);
   r.f_i = -r.f_j;
   return r;
+}
+
+/// The beam force law with the rest direction taken from b.angle0 (see beam_force_e0).
+template <bool KelvinVoigt>
+inline BeamResult beam_force(const Vec2& xi, const Vec2& xj, double phi_i, double phi_j,
+                             const BeamRest& b, const BeamRates& rates = {}) {
+  return beam_force_e0<KelvinVoigt>(xi, xj, phi_i, phi_j, b, Vec2(std::cos(b.angle0), std::sin(b.angle0)),
+                                    rates);
 }
 
 /// Value of the breaking rule and the term that dominates it.

@@ -8,6 +8,8 @@ namespace crackle::physics {
 namespace {
 
 constexpr int kValues = 6;
+// Below this many degrees of freedom the loops run on one thread (a fork/join costs more).
+constexpr std::size_t kParallelDofs = 3 * 4096;
 
 class Gear final : public Integrator {
  public:
@@ -19,33 +21,57 @@ class Gear final : public Integrator {
   }
 
   void predict(std::vector<double>& pos, std::vector<double>& vel) override {
-    // r_j^P = Σ_{k≥j} C(k,j) r_k, evaluated in place in ascending j (r_k, k > j, still old).
-    auto& r0 = r_[0];
-    auto& r1 = r_[1];
-    auto& r2 = r_[2];
-    auto& r3 = r_[3];
-    auto& r4 = r_[4];
-    auto& r5 = r_[5];
-    const std::size_t n = r0.size();
+    // r_j^P = Σ_{k≥j} C(k,j) r_k, evaluated in place in ascending j (r_k, k > j, still old);
+    // the state where forces are evaluated is written in the same pass.
+    double* r0 = r_[0].data();
+    double* r1 = r_[1].data();
+    double* r2 = r_[2].data();
+    double* r3 = r_[3].data();
+    double* r4 = r_[4].data();
+    const double* r5 = r_[5].data();
+    double* q = pos.data();
+    double* qd = vel.data();
+    const double inv = 1.0 / dt_;
+    const std::size_t n = r_[0].size();
+#pragma omp parallel for simd schedule(static) if (n > kParallelDofs)
     for (std::size_t k = 0; k < n; ++k) {
       r0[k] += r1[k] + r2[k] + r3[k] + r4[k] + r5[k];
       r1[k] += 2.0 * r2[k] + 3.0 * r3[k] + 4.0 * r4[k] + 5.0 * r5[k];
       r2[k] += 3.0 * r3[k] + 6.0 * r4[k] + 10.0 * r5[k];
       r3[k] += 4.0 * r4[k] + 10.0 * r5[k];
       r4[k] += 5.0 * r5[k];
+      q[k] = r0[k];
+      qd[k] = r1[k] * inv;
     }
-    export_state(pos, vel);
   }
 
   void correct(const std::vector<double>& acc, std::vector<double>& pos,
                std::vector<double>& vel) override {
     const double h2 = 0.5 * dt_ * dt_;
+    const double c0 = c_[0], c1 = c_[1], c2 = c_[2], c3 = c_[3], c4 = c_[4], c5 = c_[5];
+    double* r0 = r_[0].data();
+    double* r1 = r_[1].data();
+    double* r2 = r_[2].data();
+    double* r3 = r_[3].data();
+    double* r4 = r_[4].data();
+    double* r5 = r_[5].data();
+    const double* a = acc.data();
+    double* q = pos.data();
+    double* qd = vel.data();
+    const double inv = 1.0 / dt_;
     const std::size_t n = r_[0].size();
+#pragma omp parallel for simd schedule(static) if (n > kParallelDofs)
     for (std::size_t k = 0; k < n; ++k) {
-      const double delta = acc[k] * h2 - r_[2][k];
-      for (int j = 0; j < kValues; ++j) r_[j][k] += c_[j] * delta;
+      const double delta = a[k] * h2 - r2[k];
+      r0[k] += c0 * delta;
+      r1[k] += c1 * delta;
+      r2[k] += c2 * delta;
+      r3[k] += c3 * delta;
+      r4[k] += c4 * delta;
+      r5[k] += c5 * delta;
+      q[k] = r0[k];
+      qd[k] = r1[k] * inv;
     }
-    export_state(pos, vel);
   }
 
   void set_dof(std::size_t k, double q, double qdot, double qddot) override {
@@ -56,11 +82,6 @@ class Gear final : public Integrator {
   }
 
  private:
-  void export_state(std::vector<double>& pos, std::vector<double>& vel) const {
-    pos = r_[0];
-    const double inv = 1.0 / dt_;
-    for (std::size_t k = 0; k < vel.size(); ++k) vel[k] = r_[1][k] * inv;
-  }
   double dt_;
   std::array<double, kValues> c_;
   std::array<std::vector<double>, kValues> r_;
@@ -73,21 +94,38 @@ class Verlet final : public Integrator {
 
   void predict(std::vector<double>& pos, std::vector<double>& vel) override {
     const std::size_t n = x_.size();
+    double* x = x_.data();
+    double* v = v_.data();
+    const double* a = a_.data();
+    double* q = pos.data();
+    double* qd = vel.data();
+    const double dt = dt_;
+#pragma omp parallel for simd schedule(static) if (n > kParallelDofs)
     for (std::size_t k = 0; k < n; ++k) {
-      v_[k] += 0.5 * dt_ * a_[k];  // half kick with a(t)
-      x_[k] += dt_ * v_[k];        // drift
-      vel[k] = v_[k] + 0.5 * dt_ * a_[k];  // estimate of v(t + Δt) for damping forces
+      v[k] += 0.5 * dt * a[k];  // half kick with a(t)
+      x[k] += dt * v[k];        // drift
+      qd[k] = v[k] + 0.5 * dt * a[k];  // estimate of v(t + Δt) for damping forces
+      q[k] = x[k];
     }
-    pos = x_;
   }
 
   void correct(const std::vector<double>& acc, std::vector<double>& pos,
                std::vector<double>& vel) override {
-    a_ = acc;
     const std::size_t n = x_.size();
-    for (std::size_t k = 0; k < n; ++k) v_[k] += 0.5 * dt_ * a_[k];
-    pos = x_;
-    vel = v_;
+    const double* x = x_.data();
+    double* v = v_.data();
+    double* a = a_.data();
+    const double* an = acc.data();
+    double* q = pos.data();
+    double* qd = vel.data();
+    const double dt = dt_;
+#pragma omp parallel for simd schedule(static) if (n > kParallelDofs)
+    for (std::size_t k = 0; k < n; ++k) {
+      a[k] = an[k];
+      v[k] += 0.5 * dt * a[k];
+      q[k] = x[k];
+      qd[k] = v[k];
+    }
   }
 
   void set_dof(std::size_t k, double q, double qdot, double qddot) override {

@@ -1,5 +1,7 @@
 #include "physics/world.hpp"
 
+#include "physics/fast_math.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -14,7 +16,9 @@ namespace crackle::physics {
 namespace {
 
 constexpr double kInfMass = std::numeric_limits<double>::infinity();
-constexpr double kMinOverlapArea = 1e-10;  // l_p²: below this, no contact (model-brief §4.1)
+// Below kMinOverlapArea l_p² an overlap is no contact (model-brief §4.1); l_p = the cell size, so
+// the threshold scales with the specimen (min_area_ = kMinOverlapArea · cell_size²).
+constexpr double kMinOverlapArea = 1e-10;
 // Loops shorter than this run on one thread: a fork/join costs more than it saves.
 constexpr std::size_t kParallelMin = 4096;
 
@@ -26,30 +30,9 @@ double radius_of(std::span<const Vec2> local) {
   return r;
 }
 
-/// True when max_i a·x ≤ min_j a·x: polygon i lies on the low side of a line ⟂ a, j on the
-/// high side (touching counts as separated: the overlap area is then zero).
-bool separated_along(const Vec2& a, std::span<const Vec2> pi, std::span<const Vec2> pj) {
-  double hi = -std::numeric_limits<double>::infinity();
-  for (const Vec2& v : pi) hi = std::max(hi, a.dot(v));
-  for (const Vec2& v : pj)
-    if (a.dot(v) < hi) return false;
-  return true;
-}
+constexpr std::size_t kBlock = 1024;  // slots per partial sum (fixed: thread-count independent)
 
-/// An edge normal of either polygon that separates them (separating axis theorem), or NaN
-/// when none does (the polygons overlap by less than the contact threshold).
-Vec2 find_separating_axis(std::span<const Vec2> pi, std::span<const Vec2> pj) {
-  for (int side = 0; side < 2; ++side) {
-    const auto P = side == 0 ? pi : pj;
-    for (std::size_t k = 0; k < P.size(); ++k) {
-      const Vec2 e = P[(k + 1) % P.size()] - P[k];
-      Vec2 a{e.y(), -e.x()};  // outward normal of a CCW edge
-      if (side == 1) a = -a;  // axis oriented from i to j
-      if (separated_along(a, pi, pj)) return a;
-    }
-  }
-  return Vec2{std::nan(""), 0.0};
-}
+std::size_t blocks_of(std::size_t m) { return (m + kBlock - 1) / kBlock; }
 
 }  // namespace
 
@@ -131,6 +114,7 @@ TimeStepInfo estimate_time_step(const model::Specimen& sp, const scene::SceneDef
 
 World::World(const model::Specimen& sp, const scene::SceneDef& def) : sp_(sp), def_(def) {
   n_ = sp.grains.size();
+  min_area_ = kMinOverlapArea * sp.cell_size * sp.cell_size;
   ts_ = estimate_time_step(sp, def);
   if (def.integrator.dt > ts_.dt_crit && !def.integrator.allow_unstable)
     throw scene::SceneError(fmt::format(
@@ -142,17 +126,14 @@ World::World(const model::Specimen& sp, const scene::SceneDef& def) : sp_(sp), d
 
 #ifdef _OPENMP
   if (def.run.threads > 0) omp_set_num_threads(static_cast<int>(def.run.threads));
-  scratch_.resize(static_cast<std::size_t>(omp_get_max_threads()));
-#else
-  scratch_.resize(1);
 #endif
-  for (auto& s : scratch_) s.reserve(64);
 
   pos_.assign(3 * n_, 0.0);
   vel_.assign(3 * n_, 0.0);
   force_.assign(3 * n_, 0.0);
   acc_.assign(3 * n_, 0.0);
   inv_mass_.assign(3 * n_, 0.0);
+  dof_mass_.assign(3 * n_, 0.0);
   mass_.resize(n_);
   inertia_.resize(n_);
   radius_.resize(n_);
@@ -164,10 +145,17 @@ World::World(const model::Specimen& sp, const scene::SceneDef& def) : sp_(sp), d
     inertia_[g] = gr.inertia;
     inv_mass_[3 * g] = inv_mass_[3 * g + 1] = 1.0 / gr.mass;
     inv_mass_[3 * g + 2] = 1.0 / gr.inertia;
+    dof_mass_[3 * g] = dof_mass_[3 * g + 1] = gr.mass;
+    dof_mass_[3 * g + 2] = gr.inertia;
     radius_[g] = radius_of(sp.local_vertices(g));
   }
   verts_.resize(sp.vertices.size());
+  first_vertex_.resize(n_);
+  n_vertices_.resize(n_);
+  box_.assign(4 * n_, 0.0);
   for (std::size_t g = 0; g < n_; ++g) {
+    first_vertex_[g] = sp.grains[g].first_vertex;
+    n_vertices_[g] = sp.grains[g].n_vertices;
     const auto local = sp.local_vertices(g);
     for (std::size_t k = 0; k < local.size(); ++k)
       verts_[sp.grains[g].first_vertex + k] = sp.grains[g].centroid + local[k];
@@ -177,6 +165,8 @@ World::World(const model::Specimen& sp, const scene::SceneDef& def) : sp_(sp), d
   bi_.resize(nb);
   bj_.resize(nb);
   rest_.resize(nb);
+  e0_.resize(nb);
+  shared_.resize(nb);
   broken_.assign(nb, 0);
   break_step_.assign(nb, -1);
   breakable_rank_of_.assign(nb, -1);
@@ -187,11 +177,14 @@ World::World(const model::Specimen& sp, const scene::SceneDef& def) : sp_(sp), d
     bi_[b] = be.i;
     bj_[b] = be.j;
     rest_[b] = BeamRest{be.l0, be.angle0, Eb * be.area, Eb * be.second_moment};
+    e0_[b] = Vec2(std::cos(be.angle0), std::sin(be.angle0));
     adj_[be.i].emplace_back(be.j, static_cast<std::uint32_t>(b));
     adj_[be.j].emplace_back(be.i, static_cast<std::uint32_t>(b));
+    shared_[b] = find_shared_edge(sp, be);
   }
   if (def.effects.beams)
     for (std::uint32_t b = 0; b < nb; ++b) intact_.push_back(b);
+  rebuild_beam_slots();
   breakable_rank_ = sp.breakable;
   for (std::size_t r = 0; r < breakable_rank_.size(); ++r)
     breakable_rank_of_[breakable_rank_[r]] = static_cast<std::int32_t>(r);
@@ -216,6 +209,7 @@ World::World(const model::Specimen& sp, const scene::SceneDef& def) : sp_(sp), d
   const auto& fx = def.effects;
   const bool any_contacts = fx.contacts || fx.bonded_contacts;
   const bool damp = fx.contact_damping, fric = fx.friction;
+  sum_forces_ = fx.beams || any_contacts;
   phases_.push_back({"predict", &World::phase_predict});
   if (fx.plates) phases_.push_back({"move_plates", &World::phase_move_plates});
   if (any_contacts || fx.plates) {
@@ -227,6 +221,7 @@ World::World(const model::Specimen& sp, const scene::SceneDef& def) : sp_(sp), d
   if (any_contacts)
     phases_.push_back({"contacts", damp ? (fric ? &World::phase_contacts<true, true> : &World::phase_contacts<true, false>)
                                         : (fric ? &World::phase_contacts<false, true> : &World::phase_contacts<false, false>)});
+  if (sum_forces_) phases_.push_back({"sum_forces", &World::phase_sum_forces});
   if (fx.plates)
     phases_.push_back({"plates", damp ? (fric ? &World::phase_plates<true, true> : &World::phase_plates<true, false>)
                                       : (fric ? &World::phase_plates<false, true> : &World::phase_plates<false, false>)});
@@ -260,6 +255,32 @@ void World::set_grain_state(std::size_t g, const Vec2& x, double phi, const Vec2
   need_rebuild_ = true;
 }
 
+void World::fix_grain(std::size_t g) {
+  for (int k = 0; k < 3; ++k) {
+    inv_mass_[3 * g + k] = 0.0;
+    vel_[3 * g + k] = 0.0;
+    integ_->set_dof(3 * g + k, pos_[3 * g + k], 0.0);
+  }
+}
+
+void World::add_external_load(std::size_t g, const Vec2& f, double torque) {
+  if (loads_.empty()) {
+    auto at = std::find_if(phases_.begin(), phases_.end(), [](const Phase& p) { return p.name == "correct"; });
+    phases_.insert(at, Phase{"loads", &World::phase_loads});
+  }
+  loads_.emplace_back(static_cast<std::uint32_t>(g), std::array<double, 3>{f.x(), f.y(), torque});
+}
+
+void World::phase_loads() {
+  double p = 0.0;
+  for (const auto& [g, f] : loads_)
+    for (int k = 0; k < 3; ++k) {
+      force_[3 * g + k] += f[static_cast<std::size_t>(k)];
+      p += f[static_cast<std::size_t>(k)] * vel_[3 * g + k];
+    }
+  acc_energy_.external_work += p * ts_.dt;
+}
+
 void World::step() {
   if (finished()) return;
   if (step_ == 0) {
@@ -289,25 +310,80 @@ void World::check_health() {
   bool finite = true;
   for (double q : pos_) finite = finite && std::isfinite(q);
   double k = 0.0;
-  for (std::size_t q = 0; q < 3 * n_; ++q) k += 0.5 * vel_[q] * vel_[q] / inv_mass_[q];
-  const double budget = 1.5 * (acc_energy_.plate_work + initial_energy_) + 1e-12;
+  for (std::size_t q = 0; q < 3 * n_; ++q) k += 0.5 * vel_[q] * vel_[q] * dof_mass_[q];
+  const double budget = 1.5 * (acc_energy_.plate_work + acc_energy_.external_work + initial_energy_) + 1e-12;
   if (!finite || !std::isfinite(k) || k > budget) {
     unstable_ = true;
     stop_reason_ = fmt::format(
         "unstable: {} at step {} (t = {:.6g}); the time step {:.4g} τ is too large for this "
         "scene (estimated limit {:.4g} τ)",
         finite && std::isfinite(k) ? fmt::format("kinetic energy {:.4g} exceeds the work put in {:.4g}", k,
-                                                 acc_energy_.plate_work + initial_energy_)
+                                                 acc_energy_.plate_work + acc_energy_.external_work + initial_energy_)
                                    : std::string("non-finite state"),
         step_, t_, ts_.dt, ts_.dt_crit);
   }
+}
+
+geometry::SharedEdgeCert World::find_shared_edge(const model::Specimen& sp, const model::Beam& b) {
+  // The shared edge's end points are vertices of both cells (build.cpp takes them from cell i;
+  // cell j has them up to round-off). Match them in the rest positions: the edge must be one
+  // edge of each cell, run i0 → i0 + 1 in i and the opposite way in j.
+  const double tol = 1e-9 * sp.cell_size + 1e-12 * std::max(b.edge_a.norm(), b.edge_b.norm());
+  const auto Pi = sp.initial_polygon(b.i), Pj = sp.initial_polygon(b.j);
+  auto find = [&](const std::vector<Vec2>& P, const Vec2& x) {
+    for (std::size_t k = 0; k < P.size(); ++k)
+      if ((P[k] - x).norm() <= tol) return static_cast<std::int32_t>(k);
+    return std::int32_t{-1};
+  };
+  auto first_of_edge = [](std::int32_t a, std::int32_t c, std::size_t n) {
+    const auto nn = static_cast<std::int32_t>(n);
+    if (a < 0 || c < 0) return std::int32_t{-1};
+    if ((a + 1) % nn == c) return a;
+    if ((c + 1) % nn == a) return c;
+    return std::int32_t{-1};  // not one edge (collinear vertices between): generic path
+  };
+  const std::int32_t ia = find(Pi, b.edge_a), ib = find(Pi, b.edge_b);
+  const std::int32_t ja = find(Pj, b.edge_a), jb = find(Pj, b.edge_b);
+  const std::int32_t i0 = first_of_edge(ia, ib, Pi.size()), j0 = first_of_edge(ja, jb, Pj.size());
+  if (i0 < 0 || j0 < 0 || (i0 == ia) == (j0 == ja)) return {};  // same orientation: not a shared edge
+  return geometry::shared_edge_certificate(Pi, Pj, i0, j0);
+}
+
+template <class Ends>
+void World::Pushes::layout(std::size_t n_grains, std::size_t m, Ends ends) {
+  on_i.assign(m, Push{0.0, 0.0, 0.0});
+  on_j.assign(m, Push{0.0, 0.0, 0.0});
+  pos_j.resize(m);
+  i_start.assign(n_grains + 1, 0);
+  j_start.assign(n_grains + 1, 0);
+  for (std::size_t s = 0; s < m; ++s) {
+    const auto [i, j] = ends(s);
+    ++i_start[i + 1];
+    ++j_start[j + 1];
+  }
+  for (std::size_t g = 0; g < n_grains; ++g) {
+    i_start[g + 1] += i_start[g];
+    j_start[g + 1] += j_start[g];
+  }
+  std::vector<std::uint32_t> fill(j_start.begin(), j_start.end() - 1);
+  for (std::size_t s = 0; s < m; ++s) pos_j[s] = fill[ends(s).second]++;
+}
+
+void World::rebuild_beam_slots() {
+  const std::size_t m = intact_.size();
+  slot_.resize(m);
+  for (std::size_t s = 0; s < m; ++s) {
+    const std::uint32_t b = intact_[s];
+    slot_[s] = BeamSlot{bi_[b], bj_[b], rest_[b], e0_[b]};
+  }
+  beam_push_.layout(n_, m, [&](std::size_t s) { return std::pair{slot_[s].i, slot_[s].j}; });
 }
 
 // ---- phases ---------------------------------------------------------------------------
 
 void World::phase_predict() {
   integ_->predict(pos_, vel_);
-  std::fill(force_.begin(), force_.end(), 0.0);
+  if (!sum_forces_) std::fill(force_.begin(), force_.end(), 0.0);
 }
 
 void World::phase_move_plates() {
@@ -321,13 +397,30 @@ void World::phase_move_plates() {
 }
 
 void World::phase_vertices() {
+  const Vec2* local_all = sp_.vertices.data();
+#pragma omp parallel for schedule(static) if (n_ > kParallelMin)
   for (std::size_t g = 0; g < n_; ++g) {
-    const double c = std::cos(pos_[3 * g + 2]), s = std::sin(pos_[3 * g + 2]);
-    const Vec2 R{pos_[3 * g], pos_[3 * g + 1]};
-    const auto local = sp_.local_vertices(g);
-    Vec2* out = verts_.data() + sp_.grains[g].first_vertex;
-    for (std::size_t k = 0; k < local.size(); ++k)
-      out[k] = R + Vec2{c * local[k].x() - s * local[k].y(), s * local[k].x() + c * local[k].y()};
+    double s, c;
+    small_sincos(pos_[3 * g + 2], s, c);
+    const double X = pos_[3 * g], Y = pos_[3 * g + 1];
+    const std::size_t first = first_vertex_[g], nv = n_vertices_[g];
+    const Vec2* local = local_all + first;
+    Vec2* out = verts_.data() + first;
+    double xlo = std::numeric_limits<double>::infinity(), ylo = xlo, xhi = -xlo, yhi = -xlo;
+    for (std::size_t k = 0; k < nv; ++k) {
+      const double x = X + (c * local[k].x() - s * local[k].y());
+      const double y = Y + (s * local[k].x() + c * local[k].y());
+      out[k] = Vec2(x, y);
+      xlo = std::min(xlo, x);
+      xhi = std::max(xhi, x);
+      ylo = std::min(ylo, y);
+      yhi = std::max(yhi, y);
+    }
+    double* b = box_.data() + 4 * g;
+    b[0] = xlo;
+    b[1] = ylo;
+    b[2] = xhi;
+    b[3] = yhi;
   }
 }
 
@@ -336,11 +429,14 @@ void World::phase_neighbors() {
     // Rebuild when anything moved more than half the skin since the last build.
     const double half = 0.5 * def_.contact.skin;
     if (std::abs(plate_disp_ - ref_plate_disp_) > half) need_rebuild_ = true;
-    for (std::size_t g = 0; g < n_ && !need_rebuild_; ++g) {
+    bool moved = false;
+#pragma omp parallel for schedule(static) reduction(|| : moved) if (n_ > kParallelMin)
+    for (std::size_t g = 0; g < n_; ++g) {
       const double dx = pos_[3 * g] - ref_pos_[3 * g], dy = pos_[3 * g + 1] - ref_pos_[3 * g + 1];
       const double dphi = std::abs(pos_[3 * g + 2] - ref_pos_[3 * g + 2]);
-      if (std::sqrt(dx * dx + dy * dy) + dphi * radius_[g] > half) need_rebuild_ = true;
+      moved = moved || (std::sqrt(dx * dx + dy * dy) + dphi * radius_[g] > half);
     }
+    need_rebuild_ = need_rebuild_ || moved;
   }
   if (need_rebuild_) rebuild_neighbors();
 }
@@ -353,6 +449,7 @@ void World::rebuild_neighbors() {
   const double skin = def_.contact.skin;
   const auto& fx = def_.effects;
   pairs_.clear();
+  stats_.neighbour_pairs = 0;
   if (fx.contacts || fx.bonded_contacts) {
     // Cell list over the grains' bounding circles.
     const double rmax = *std::max_element(radius_.begin(), radius_.end());
@@ -388,16 +485,43 @@ void World::rebuild_neighbors() {
             const double r = radius_[i] + radius_[j] + skin;
             if (dx * dx + dy * dy > r * r) continue;
             bool bonded = false;
+            std::int64_t beam = -1;
             for (const auto& [nb, b] : adj_[i])
-              if (nb == j && !broken_[b] && fx.beams) bonded = true;
-            if (bonded ? fx.bonded_contacts : fx.contacts) pairs_.push_back({i, j});
+              if (nb == j) {
+                beam = b;
+                if (!broken_[b] && fx.beams) bonded = true;
+              }
+            if (!(bonded ? fx.bonded_contacts : fx.contacts)) continue;
+            Pair p{i, j, geometry::SharedEdgeCert{}, 0, damping_scale(mass_[i], mass_[j], grain_contact_)};
+            if (beam >= 0) p.cert = shared_[static_cast<std::size_t>(beam)];
+            if (p.cert.i0 >= 0) {
+              p.first_edge = static_cast<std::uint32_t>(p.cert.j0);
+            } else {
+              // Start clipping with the edge of j that faces i (outward normal closest to the
+              // direction to i): it usually cuts most.
+              const auto Pj = polygon(j);
+              const Vec2 d(pos_[3 * i] - pos_[3 * j], pos_[3 * i + 1] - pos_[3 * j + 1]);
+              double best = -std::numeric_limits<double>::infinity();
+              for (std::size_t k = 0; k < Pj.size(); ++k) {
+                const Vec2 e = Pj[k + 1 == Pj.size() ? 0 : k + 1] - Pj[k];
+                const double score = (e.y() * d.x() - e.x() * d.y()) / e.norm();
+                if (score > best) {
+                  best = score;
+                  p.first_edge = static_cast<std::uint32_t>(k);
+                }
+              }
+            }
+            pairs_.push_back(p);
           }
     }
     // Deterministic order whatever the traversal.
     std::sort(pairs_.begin(), pairs_.end(),
               [](const Pair& a, const Pair& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
-    sep_axis_.assign(pairs_.size(), Vec2{std::nan(""), 0.0});
+    for (const auto& p : pairs_) stats_.neighbour_pairs += p.cert.i0 >= 0;
+    sep_edge_.assign(pairs_.size(), -1);
+    pair_push_.layout(n_, pairs_.size(), [&](std::size_t s) { return std::pair{pairs_[s].i, pairs_[s].j}; });
   }
+  stats_.pairs = pairs_.size();
   plate_pairs_.clear();
   if (fx.plates) {
     for (std::uint32_t p = 0; p < plates_.size(); ++p) {
@@ -414,137 +538,166 @@ void World::rebuild_neighbors() {
 
 template <bool KV>
 void World::phase_beams() {
-  const std::size_t m = intact_.size();
-  beam_out_.resize(m);
-  if constexpr (KV) beam_power_.resize(m);
+  const std::size_t m = slot_.size();
+  const std::size_t nblk = blocks_of(m);
+  partial_.resize(std::max(partial_.size(), nblk));
 #pragma omp parallel for schedule(static) if (m > kParallelMin)
-  for (std::size_t s = 0; s < m; ++s) {
-    const std::uint32_t b = intact_[s], i = bi_[b], j = bj_[b];
-    const Vec2 xi{pos_[3 * i], pos_[3 * i + 1]}, xj{pos_[3 * j], pos_[3 * j + 1]};
-    if constexpr (KV) {
-      const BeamRates rates{{vel_[3 * i], vel_[3 * i + 1]}, {vel_[3 * j], vel_[3 * j + 1]},
-                            vel_[3 * i + 2], vel_[3 * j + 2], eta_};
-      beam_out_[s] = beam_force<true>(xi, xj, pos_[3 * i + 2], pos_[3 * j + 2], rest_[b], rates);
-      // Kelvin–Voigt dissipation: η ṡᵀ K ṡ with s = (ε, Θ1, Θ2) and
-      // K = diag(EA l0) ⊕ (EI/l0)[[4, 2], [2, 4]].
-      const Vec2 d = xj - xi;
-      const double l = d.norm();
-      const Vec2 e = d / l, ep{-e.y(), e.x()};
-      const Vec2 dv = rates.vj - rates.vi;
-      const double ed = e.dot(dv) / rest_[b].l0, bd = ep.dot(dv) / l;
-      const double t1 = rates.omega_i - bd, t2 = rates.omega_j - bd;
-      beam_power_[s] = eta_ * (rest_[b].EA * rest_[b].l0 * ed * ed +
-                               4.0 * rest_[b].EI / rest_[b].l0 * (t1 * t1 + t1 * t2 + t2 * t2));
-    } else {
-      beam_out_[s] = beam_force<false>(xi, xj, pos_[3 * i + 2], pos_[3 * j + 2], rest_[b]);
+  for (std::size_t blk = 0; blk < nblk; ++blk) {
+    double u = 0.0, p = 0.0;
+    const std::size_t end = std::min(m, (blk + 1) * kBlock);
+    for (std::size_t s = blk * kBlock; s < end; ++s) {
+      const BeamSlot& bs = slot_[s];
+      const std::uint32_t i = bs.i, j = bs.j;
+      const Vec2 xi{pos_[3 * i], pos_[3 * i + 1]}, xj{pos_[3 * j], pos_[3 * j + 1]};
+      BeamResult r;
+      if constexpr (KV) {
+        const BeamRates rates{{vel_[3 * i], vel_[3 * i + 1]}, {vel_[3 * j], vel_[3 * j + 1]},
+                              vel_[3 * i + 2], vel_[3 * j + 2], eta_};
+        r = beam_force_e0<true>(xi, xj, pos_[3 * i + 2], pos_[3 * j + 2], bs.rest, bs.e0, rates);
+      } else {
+        r = beam_force_e0<false>(xi, xj, pos_[3 * i + 2], pos_[3 * j + 2], bs.rest, bs.e0);
+      }
+      beam_push_.on_i[s] = Push{r.f_i.x(), r.f_i.y(), r.m_i};
+      beam_push_.on_j[beam_push_.pos_j[s]] = Push{r.f_j.x(), r.f_j.y(), r.m_j};
+      u += r.energy;
+      p += r.power;
     }
+    partial_[blk].a = u;
+    partial_[blk].b = p;
   }
-  // Scatter in beam order: the same sums whatever the thread count.
   double u = 0.0, p = 0.0;
-  for (std::size_t s = 0; s < m; ++s) {
-    const std::uint32_t b = intact_[s], i = bi_[b], j = bj_[b];
-    const BeamResult& r = beam_out_[s];
-    force_[3 * i] += r.f_i.x();
-    force_[3 * i + 1] += r.f_i.y();
-    force_[3 * i + 2] += r.m_i;
-    force_[3 * j] += r.f_j.x();
-    force_[3 * j + 1] += r.f_j.y();
-    force_[3 * j + 2] += r.m_j;
-    u += r.energy;
-    if constexpr (KV) p += beam_power_[s];
+  for (std::size_t blk = 0; blk < nblk; ++blk) {
+    u += partial_[blk].a;
+    p += partial_[blk].b;
   }
   u_beam_step_ = u;
-  acc_energy_.dissipated += p * ts_.dt;
+  if constexpr (KV) acc_energy_.dissipated += p * ts_.dt;
 }
 
 template <bool Damping, bool Friction>
 void World::phase_contacts() {
   const std::size_t m = pairs_.size();
-  pair_out_.resize(m);
-#pragma omp parallel for schedule(dynamic, 256) if (m > kParallelMin)
-  for (std::size_t s = 0; s < m; ++s) {
-#ifdef _OPENMP
-    auto& scratch = scratch_[static_cast<std::size_t>(omp_get_thread_num())];
-#else
-    auto& scratch = scratch_[0];
-#endif
-    const auto [i, j] = pairs_[s];
-    PairOut& out = pair_out_[s];
-    out.valid = false;
-    const auto pi = std::span<const Vec2>(verts_.data() + sp_.grains[i].first_vertex, sp_.grains[i].n_vertices);
-    const auto pj = std::span<const Vec2>(verts_.data() + sp_.grains[j].first_vertex, sp_.grains[j].n_vertices);
-    // Cached separating axis: most candidate pairs (bonded neighbours in tension, grains
-    // across the skin) stay separated along the axis that separated them last step.
-    Vec2& axis = sep_axis_[s];
-    if (!std::isnan(axis.x()) && separated_along(axis, pi, pj)) continue;
-    if (!geometry::boxes_overlap(geometry::bounding_box(pi), geometry::bounding_box(pj))) continue;
-    const ContactBody bi{{pos_[3 * i], pos_[3 * i + 1]}, {vel_[3 * i], vel_[3 * i + 1]}, vel_[3 * i + 2], mass_[i]};
-    const ContactBody bj{{pos_[3 * j], pos_[3 * j + 1]}, {vel_[3 * j], vel_[3 * j + 1]}, vel_[3 * j + 2], mass_[j]};
-    const auto o = geometry::overlap(pi, pj, bi.R, bj.R, kMinOverlapArea, scratch);
-    if (!o.valid) {
-      axis = find_separating_axis(pi, pj);
-      continue;
+  const std::size_t nblk = blocks_of(m);
+  partial_.resize(std::max(partial_.size(), nblk));
+#pragma omp parallel for schedule(dynamic, 1) if (m > kParallelMin)
+  for (std::size_t blk = 0; blk < nblk; ++blk) {
+    Partial part;
+    const std::size_t end = std::min(m, (blk + 1) * kBlock);
+    for (std::size_t s = blk * kBlock; s < end; ++s) {
+      const Pair& pr = pairs_[s];
+      const std::uint32_t i = pr.i, j = pr.j;
+      // No force unless a contact is found below.
+      pair_push_.on_i[s] = Push{0.0, 0.0, 0.0};
+      pair_push_.on_j[pair_push_.pos_j[s]] = Push{0.0, 0.0, 0.0};
+      const auto pi = polygon(i);
+      const auto pj = polygon(j);
+      const Vec2 Ri{pos_[3 * i], pos_[3 * i + 1]}, Rj{pos_[3 * j], pos_[3 * j + 1]};
+      geometry::Overlap o;
+      std::int32_t& sep = sep_edge_[s];
+      auto res = geometry::NeighbourResult::generic;
+      if (pr.cert.i0 >= 0) {
+        // Tessellation neighbours near their rest shapes: the O(1) test and overlap.
+        res = geometry::neighbour_overlap(pi, pj, Ri, Rj, pos_[3 * i + 2] - pos_[3 * j + 2], pr.cert,
+                                          min_area_, o);
+        if (res == geometry::NeighbourResult::separated) continue;
+      } else {
+        const double* bxi = box_.data() + 4 * i;
+        const double* bxj = box_.data() + 4 * j;
+        if (bxi[0] > bxj[2] || bxj[0] > bxi[2] || bxi[1] > bxj[3] || bxj[1] > bxi[3]) continue;
+      }
+      if (res == geometry::NeighbourResult::generic) {
+        // Cached separating edge: most candidate pairs stay separated by the edge line that
+        // separated them last step.
+        if (sep >= 0) {
+          const auto k = static_cast<std::size_t>(sep);
+          if (k < pi.size() ? geometry::edge_separates(pi, k, pj) : geometry::edge_separates(pj, k - pi.size(), pi))
+            continue;
+        }
+        o = geometry::overlap_from_edge(pi, pj, Ri, Rj, min_area_, pr.first_edge);
+        if (!o.valid) {
+          sep = geometry::find_separating_edge(pi, pj);
+          continue;
+        }
+      }
+      if (!o.valid) continue;
+      sep = -1;
+      const ContactBody bi{Ri, {vel_[3 * i], vel_[3 * i + 1]}, vel_[3 * i + 2], mass_[i]};
+      const ContactBody bj{Rj, {vel_[3 * j], vel_[3 * j + 1]}, vel_[3 * j + 2], mass_[j]};
+      const ContactForce f = contact_force_scaled<Damping, Friction>(o, bi, bj, grain_contact_, pr.damp_scale);
+      // The serial scatter this replaces did force_i -= f_j: the same as adding -f_j.
+      pair_push_.on_i[s] = Push{-f.f_j.x(), -f.f_j.y(), f.tau_i};
+      pair_push_.on_j[pair_push_.pos_j[s]] = Push{f.f_j.x(), f.f_j.y(), f.tau_j};
+      // Powers at the contact point: elastic part into the "spring", damping parts dissipated.
+      part.a += -f.fn_elastic * f.vn;
+      part.b += -(f.fn_damping * f.vn + f.ft * f.vt);
+      ++part.evaluated;
+      part.multi += o.n_crossings > 2;
+      part.no_chord += o.n_crossings < 2;
+      part.max_area = std::max(part.max_area, o.area);
     }
-    axis = Vec2{std::nan(""), 0.0};
-    out.valid = true;
-    out.crossings = o.n_crossings;
-    out.f = contact_force<Damping, Friction>(o, bi, bj, grain_contact_);
-    // Powers at the contact point: elastic part into the "spring", damping parts dissipated.
-    const Vec2 ai = o.centroid - bi.R, aj = o.centroid - bj.R;
-    const Vec2 vrel = (bj.v + bj.omega * Vec2{-aj.y(), aj.x()}) - (bi.v + bi.omega * Vec2{-ai.y(), ai.x()});
-    const double vn = vrel.dot(o.normal), vt = vrel.dot(Vec2{-o.normal.y(), o.normal.x()});
-    out.p_elastic = -out.f.fn_elastic * vn;
-    out.p_damp = -(out.f.fn_damping * vn + out.f.ft * vt);
-    out.area = o.area;
+    partial_[blk] = part;
   }
   double pe = 0.0, pd = 0.0;
-  for (std::size_t s = 0; s < m; ++s) {
-    const PairOut& out = pair_out_[s];
-    if (!out.valid) continue;
-    const auto [i, j] = pairs_[s];
-    force_[3 * i] -= out.f.f_j.x();
-    force_[3 * i + 1] -= out.f.f_j.y();
-    force_[3 * i + 2] += out.f.tau_i;
-    force_[3 * j] += out.f.f_j.x();
-    force_[3 * j + 1] += out.f.f_j.y();
-    force_[3 * j + 2] += out.f.tau_j;
-    pe += out.p_elastic;
-    pd += out.p_damp;
-    ++stats_.evaluated;
-    if (out.crossings > 2) ++stats_.multi_crossing;
-    if (out.crossings < 2) ++stats_.no_chord;
-    stats_.max_pair_overlap = std::max(stats_.max_pair_overlap, out.area);
+  for (std::size_t blk = 0; blk < nblk; ++blk) {
+    const Partial& part = partial_[blk];
+    pe += part.a;
+    pd += part.b;
+    stats_.evaluated += part.evaluated;
+    stats_.multi_crossing += part.multi;
+    stats_.no_chord += part.no_chord;
+    stats_.max_pair_overlap = std::max(stats_.max_pair_overlap, part.max_area);
   }
   acc_energy_.contact_elastic += pe * ts_.dt;
   acc_energy_.dissipated += pd * ts_.dt;
 }
 
+void World::phase_sum_forces() {
+  // Per grain, beams then contacts, each in ascending item order (see Pushes).
+  const bool beams = !slot_.empty(), contacts = !pairs_.empty();
+#pragma omp parallel for schedule(static) if (n_ > kParallelMin)
+  for (std::size_t g = 0; g < n_; ++g) {
+    double fx = 0.0, fy = 0.0, m = 0.0;
+    auto add = [&](const Pushes& p) {
+      for (std::uint32_t e = p.j_start[g]; e < p.j_start[g + 1]; ++e) {
+        fx += p.on_j[e].fx;
+        fy += p.on_j[e].fy;
+        m += p.on_j[e].m;
+      }
+      for (std::uint32_t e = p.i_start[g]; e < p.i_start[g + 1]; ++e) {
+        fx += p.on_i[e].fx;
+        fy += p.on_i[e].fy;
+        m += p.on_i[e].m;
+      }
+    };
+    if (beams) add(beam_push_);
+    if (contacts) add(pair_push_);
+    force_[3 * g] = fx;
+    force_[3 * g + 1] = fy;
+    force_[3 * g + 2] = m;
+  }
+}
+
 template <bool Damping, bool Friction>
 void World::phase_plates() {
   const std::size_t m = plate_pairs_.size();
-  plate_out_.resize(m);
-  auto& scratch = scratch_[0];
   double fel = 0.0, fdamp = 0.0, pe = 0.0, pd = 0.0, work = 0.0;
   const Vec2 v_top{0.0, -def_.plates.speed};
   for (std::size_t s = 0; s < m; ++s) {
     const auto [p, g] = plate_pairs_[s];
-    const auto pg = std::span<const Vec2>(verts_.data() + sp_.grains[g].first_vertex, sp_.grains[g].n_vertices);
+    const auto pg = polygon(g);
     const auto& pp = plate_poly_[p];
     const Vec2 centre = 0.25 * (pp[0] + pp[1] + pp[2] + pp[3]);
     const Vec2 vp = plates_[p].moving ? v_top : Vec2{0.0, 0.0};
     const ContactBody plate{centre, vp, 0.0, kInfMass};
     const ContactBody grain{{pos_[3 * g], pos_[3 * g + 1]}, {vel_[3 * g], vel_[3 * g + 1]}, vel_[3 * g + 2], mass_[g]};
-    const auto o = geometry::overlap(pp, pg, plate.R, grain.R, kMinOverlapArea, scratch);
+    const auto o = geometry::overlap_from_edge(pp, pg, plate.R, grain.R, min_area_, 0);
     if (!o.valid) continue;
     const auto f = contact_force<Damping, Friction>(o, plate, grain, plate_contact_);
     force_[3 * g] += f.f_j.x();
     force_[3 * g + 1] += f.f_j.y();
     force_[3 * g + 2] += f.tau_j;
-    const Vec2 aj = o.centroid - grain.R;
-    const Vec2 vrel = (grain.v + grain.omega * Vec2{-aj.y(), aj.x()}) - vp;
-    const double vn = vrel.dot(o.normal), vt = vrel.dot(Vec2{-o.normal.y(), o.normal.x()});
-    pe += -f.fn_elastic * vn;
-    pd += -(f.fn_damping * vn + f.ft * vt);
+    pe += -f.fn_elastic * f.vn;
+    pd += -(f.fn_damping * f.vn + f.ft * f.vt);
     work += f.f_j.dot(vp);
     stats_.max_plate_overlap = std::max(stats_.max_plate_overlap, o.area);
     if (plates_[p].moving) {
@@ -564,7 +717,7 @@ void World::phase_global_damping() {
   const double g = def_.damping.global;
   double p = 0.0;
   for (std::size_t k = 0; k < 3 * n_; ++k) {
-    const double m = 1.0 / inv_mass_[k];
+    const double m = dof_mass_[k];
     force_[k] -= g * m * vel_[k];
     p += g * m * vel_[k] * vel_[k];
   }
@@ -572,14 +725,16 @@ void World::phase_global_damping() {
 }
 
 void World::phase_correct() {
-  for (std::size_t k = 0; k < 3 * n_; ++k) acc_[k] = force_[k] * inv_mass_[k];
+  const std::size_t nd = 3 * n_;
+#pragma omp parallel for simd schedule(static) if (nd > 3 * kParallelMin)
+  for (std::size_t k = 0; k < nd; ++k) acc_[k] = force_[k] * inv_mass_[k];
   integ_->correct(acc_, pos_, vel_);
 }
 
 BeamResult World::beam_state(std::size_t b) const {
   const std::uint32_t i = bi_[b], j = bj_[b];
-  return beam_force<false>({pos_[3 * i], pos_[3 * i + 1]}, {pos_[3 * j], pos_[3 * j + 1]},
-                           pos_[3 * i + 2], pos_[3 * j + 2], rest_[b]);
+  return beam_force_e0<false>({pos_[3 * i], pos_[3 * i + 1]}, {pos_[3 * j], pos_[3 * j + 1]},
+                              pos_[3 * i + 2], pos_[3 * j + 2], rest_[b], e0_[b]);
 }
 
 void World::phase_breaking() {
@@ -617,6 +772,7 @@ void World::phase_breaking() {
   if (broke > 1) ++multi_break_steps_;
   intact_.erase(std::remove_if(intact_.begin(), intact_.end(), [&](std::uint32_t b) { return broken_[b] != 0; }),
                 intact_.end());
+  rebuild_beam_slots();
   need_rebuild_ = true;  // the broken pairs now meet as unbonded contacts
   update_tip();
 }
@@ -636,7 +792,7 @@ EnergyReport World::energy() const {
   EnergyReport e = acc_energy_;
   e.t = t_;
   double k = 0.0;
-  for (std::size_t q = 0; q < 3 * n_; ++q) k += 0.5 * vel_[q] * vel_[q] / inv_mass_[q];
+  for (std::size_t q = 0; q < 3 * n_; ++q) k += 0.5 * vel_[q] * vel_[q] * dof_mass_[q];
   e.kinetic = k;
   double u = 0.0;
   for (const auto b : intact_) u += beam_state(b).energy;

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -31,8 +32,9 @@ struct EnergyReport {
   double plate_work = 0.0;        ///< ∫ F · v_plate dt, work done by the plates
   double dissipated = 0.0;        ///< ∫ power of beam, contact, friction and global damping
   double released = 0.0;          ///< Σ U_b of beams at the moment they broke
+  double external_work = 0.0;     ///< ∫ F_ext · v dt of loads set by World::add_external_load (tests)
   [[nodiscard]] double residual() const {
-    return plate_work - (kinetic + beam_elastic + contact_elastic + dissipated + released);
+    return plate_work + external_work - (kinetic + beam_elastic + contact_elastic + dissipated + released);
   }
 };
 
@@ -49,6 +51,8 @@ struct ContactStats {
   std::uint64_t rebuilds = 0;       ///< neighbour-list rebuilds
   double max_plate_overlap = 0.0;   ///< largest plate–grain overlap area seen [l_p²]
   double max_pair_overlap = 0.0;    ///< largest grain–grain overlap area seen [l_p²]
+  std::uint64_t pairs = 0;          ///< candidate grain pairs in the current neighbour list
+  std::uint64_t neighbour_pairs = 0;///< of which tessellation neighbours (bonded or broken)
 };
 
 /// Stability estimate of the time step.
@@ -105,6 +109,13 @@ class World {
 
   /// For tests: set the state of grain g (position, angle, velocity, angular velocity).
   void set_grain_state(std::size_t g, const Vec2& x, double phi, const Vec2& v, double omega);
+  /// For tests: hold grain g where it is (infinite mass and moment of inertia: it is never
+  /// accelerated; its velocity is set to zero). A clamp for cantilevers.
+  void fix_grain(std::size_t g);
+  /// For tests: a constant external force f and torque on grain g from now on (added to any
+  /// earlier load on it). The first call assembles a "loads" phase before "correct"; its work
+  /// is EnergyReport::external_work.
+  void add_external_load(std::size_t g, const Vec2& f, double torque);
 
  private:
   struct Phase {
@@ -119,15 +130,21 @@ class World {
   void phase_neighbors();
   template <bool KV> void phase_beams();
   template <bool Damping, bool Friction> void phase_contacts();
+  void phase_sum_forces();
   template <bool Damping, bool Friction> void phase_plates();
   void phase_global_damping();
+  void phase_loads();
   void phase_correct();
   void phase_breaking();
 
   void rebuild_neighbors();
+  void rebuild_beam_slots();
   void check_health();
   void update_tip();
   [[nodiscard]] BeamResult beam_state(std::size_t b) const;
+  [[nodiscard]] std::span<const Vec2> polygon(std::uint32_t g) const {
+    return {verts_.data() + first_vertex_[g], n_vertices_[g]};
+  }
 
   const model::Specimen& sp_;
   scene::SceneDef def_;
@@ -135,50 +152,85 @@ class World {
   TimeStepInfo ts_;
   std::unique_ptr<Integrator> integ_;
   std::vector<Phase> phases_;
+  bool sum_forces_ = false;  // a sum_forces phase writes force_ (else predict zeroes it)
 
   // grain state, 3 dof per grain (x, y, φ)
-  std::vector<double> pos_, vel_, force_, acc_, inv_mass_;
+  std::vector<double> pos_, vel_, force_, acc_, inv_mass_, dof_mass_;  // dof_mass_: m, m, I per grain
   std::vector<double> mass_, inertia_, radius_;
-  std::vector<Vec2> verts_;  // world-frame vertices, Specimen offsets
+  std::vector<std::pair<std::uint32_t, std::array<double, 3>>> loads_;  // external loads (tests)
+  // grain geometry, refreshed every step by phase_vertices: world-frame vertices (Specimen
+  // offsets) and bounding boxes (x_lo, y_lo, x_hi, y_hi per grain)
+  std::vector<Vec2> verts_;
+  std::vector<std::uint32_t> first_vertex_, n_vertices_;
+  std::vector<double> box_;
 
-  // beams (hot)
+  // beams. Cold, by beam id: end grains, rest state, rest direction, broken flag.
   std::vector<std::uint32_t> bi_, bj_;
   std::vector<BeamRest> rest_;
-  std::vector<std::uint32_t> intact_;      // intact beam ids, ascending
+  std::vector<Vec2> e0_;
   std::vector<std::uint8_t> broken_;
   std::vector<std::int64_t> break_step_;
-  std::vector<BeamResult> beam_out_;       // per intact-list slot
-  std::vector<double> beam_power_;         // Kelvin–Voigt dissipation per slot
   std::vector<std::int32_t> breakable_rank_of_;  // beam id -> rank or -1
   std::vector<std::uint32_t> breakable_rank_;    // rank -> beam id
   std::vector<std::uint8_t> rank_broken_;
   double eta_ = 0.0;
+  // Hot, per slot of the intact beams (ascending id), rebuilt when beams break.
+  struct BeamSlot {
+    std::uint32_t i, j;
+    BeamRest rest;
+    Vec2 e0;
+  };
+  std::vector<std::uint32_t> intact_;  // intact beam ids, ascending
+  std::vector<BeamSlot> slot_;
+  /// What one item (beam or pair) adds to the force and torque of one of its two grains.
+  struct Push {
+    double fx, fy, m;
+  };
+  /// The items' pushes, laid out so that each grain sums its own in ascending item order with
+  /// two sequential reads — the order of a serial scatter over the items, so the sums are the
+  /// same bit for bit whatever the thread count. Items are sorted by (i, j): for grain g the
+  /// items where g is j (i < g) come first, sorted by i, then those where g is i, which are
+  /// contiguous. on_i[s] is item s's push on its i; on_j[pos_j[s]] its push on j, sorted by
+  /// (j, i); i_start/j_start index both per grain (CSR). An item that exerts no force pushes
+  /// zeros, which leave a sum that starts at +0 unchanged bit for bit.
+  struct Pushes {
+    std::vector<Push> on_i, on_j;
+    std::vector<std::uint32_t> pos_j, i_start, j_start;
+    template <class Ends> void layout(std::size_t n_grains, std::size_t m, Ends ends);
+  };
+  Pushes beam_push_;
 
   // contacts
+  // Per beam id: the shared edge of its two cells and the certificate of the O(1) overlap
+  // (geometry::neighbour_overlap); i0 < 0 when the cells' outlines do not allow it.
+  std::vector<geometry::SharedEdgeCert> shared_;
+  static geometry::SharedEdgeCert find_shared_edge(const model::Specimen& sp, const model::Beam& b);
   struct Pair {
     std::uint32_t i, j;
+    geometry::SharedEdgeCert cert;  // i0 < 0: not tessellation neighbours (or no certificate)
+    std::uint32_t first_edge;  // edge of j the generic clipping starts with
+    double damp_scale;       // sqrt(m_eff E t), see contact_force_scaled
   };
   std::vector<Pair> pairs_;
-  struct PairOut {
-    ContactForce f;
-    double p_elastic = 0.0, p_damp = 0.0;  // powers: elastic (into the spring), dissipated
-    double area = 0.0;
-    bool valid = false;
-    int crossings = 2;
+  Pushes pair_push_;
+  std::vector<std::int32_t> sep_edge_;  // per pair: last separating edge (find_separating_edge), -1: none
+  /// Per block of slots: partial sums, so that reductions do not depend on the thread count.
+  struct Partial {
+    double a = 0.0, b = 0.0, max_area = 0.0;
+    std::uint64_t evaluated = 0, multi = 0, no_chord = 0;
   };
-  std::vector<PairOut> pair_out_;
-  std::vector<Vec2> sep_axis_;  // per pair: last separating axis (NaN: none known)
+  std::vector<Partial> partial_;
   std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> adj_;  // grain -> (nbr, beam)
   std::vector<double> ref_pos_;  // positions at the last rebuild
   double ref_plate_disp_ = 0.0;
   bool need_rebuild_ = true;
+  double min_area_ = 0.0;  // overlaps below this area are no contact [l_p²·cell²]
   ContactParams grain_contact_, plate_contact_;
 
   // plates
   std::vector<model::Plate> plates_;
   std::vector<std::vector<Vec2>> plate_poly_;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> plate_pairs_;  // (plate, grain)
-  std::vector<PairOut> plate_out_;
   double plate_disp_ = 0.0;
 
   // records
@@ -195,7 +247,6 @@ class World {
   ContactStats stats_;
   std::string stop_reason_;
   bool unstable_ = false;
-  std::vector<geometry::Scratch> scratch_;
 };
 
 }  // namespace crackle::physics

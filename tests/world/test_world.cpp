@@ -154,7 +154,7 @@ TEST(World, OnlyTheNamedEffectsAreAssembled) {
   const auto sp = two_squares();
   auto def = elastic_only("verlet");
   physics::World w(sp, def);
-  const std::vector<std::string> expect = {"predict", "beams", "correct"};
+  const std::vector<std::string> expect = {"predict", "beams", "sum_forces", "correct"};
   EXPECT_EQ(w.phase_names(), expect);
   def.effects.plates = true;
   def.effects.beam_damping = true;
@@ -164,7 +164,7 @@ TEST(World, OnlyTheNamedEffectsAreAssembled) {
                 model::Plate{{1.0, 3.5}, 5, true}};
   physics::World w2(sp2, def);
   const std::vector<std::string> expect2 = {"predict", "move_plates", "vertices", "neighbors", "beams",
-                                            "plates", "correct", "breaking"};
+                                            "sum_forces", "plates", "correct", "breaking"};
   EXPECT_EQ(w2.phase_names(), expect2);
 }
 

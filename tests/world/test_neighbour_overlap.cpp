@@ -1,0 +1,120 @@
+// The O(1) overlap of tessellation neighbours (geometry::neighbour_overlap), which the World
+// uses for every pair that shared an edge at rest, against the general clipper and against
+// CGAL's exact intersection, on the real cells of a specimen moved by random rigid motions.
+#include <gtest/gtest.h>
+
+#include <CGAL/Boolean_set_operations_2.h>
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
+#include <CGAL/Polygon_2.h>
+#include <CGAL/Polygon_with_holes_2.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include "geometry/convex.hpp"
+#include "model/build.hpp"
+#include "scene/scene.hpp"
+
+using namespace crackle;
+using geometry::Vec2;
+
+namespace {
+
+using K = CGAL::Exact_predicates_exact_constructions_kernel;
+
+double exact_area(const std::vector<Vec2>& P, const std::vector<Vec2>& Q) {
+  auto to_cgal = [](const std::vector<Vec2>& p) {
+    CGAL::Polygon_2<K> c;
+    for (const Vec2& v : p) c.push_back(K::Point_2(v.x(), v.y()));
+    return c;
+  };
+  std::vector<CGAL::Polygon_with_holes_2<K>> res;
+  CGAL::intersection(to_cgal(P), to_cgal(Q), std::back_inserter(res));
+  K::FT a = 0;
+  for (const auto& pwh : res) a += pwh.outer_boundary().area();
+  return CGAL::to_double(a);
+}
+
+/// Cell g moved rigidly: rotated by phi about its centroid and shifted by d.
+std::vector<Vec2> moved(const model::Specimen& sp, std::size_t g, const Vec2& d, double phi) {
+  const double c = std::cos(phi), s = std::sin(phi);
+  std::vector<Vec2> p;
+  for (const Vec2& l : sp.local_vertices(g))
+    p.push_back(sp.grains[g].centroid + d + Vec2(c * l.x() - s * l.y(), s * l.x() + c * l.y()));
+  return p;
+}
+
+/// Index of the vertex of P at x (rest positions), or -1.
+std::int32_t vertex_at(const std::vector<Vec2>& P, const Vec2& x) {
+  for (std::size_t k = 0; k < P.size(); ++k)
+    if ((P[k] - x).norm() < 1e-9) return static_cast<std::int32_t>(k);
+  return -1;
+}
+
+}  // namespace
+
+TEST(NeighbourOverlap, AgreesWithTheClipperAndWithExactAreas) {
+  auto def = scene::parse_scene("", "test", {"specimen.length=16", "specimen.height=8", "specimen.seed=4", "plates.side=2", "plates.support_inset=1"});
+  const auto sp = model::build_specimen(def);
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int separated = 0, computed = 0, generic = 0, certified = 0, valid = 0;
+  double worst_area = 0.0, worst_exact = 0.0;
+  for (const auto& b : sp.beams) {
+    const auto Pi0 = sp.initial_polygon(b.i), Pj0 = sp.initial_polygon(b.j);
+    const std::int32_t ia = vertex_at(Pi0, b.edge_a), ib = vertex_at(Pi0, b.edge_b);
+    const std::int32_t ja = vertex_at(Pj0, b.edge_a), jb = vertex_at(Pj0, b.edge_b);
+    if (ia < 0 || ib < 0 || ja < 0 || jb < 0) continue;
+    const auto ni = static_cast<std::int32_t>(Pi0.size()), nj = static_cast<std::int32_t>(Pj0.size());
+    const std::int32_t i0 = (ia + 1) % ni == ib ? ia : ib, j0 = (ja + 1) % nj == jb ? ja : jb;
+    const auto cert = geometry::shared_edge_certificate(Pi0, Pj0, i0, j0);
+    if (cert.i0 < 0) continue;
+    ++certified;
+    for (int trial = 0; trial < 40; ++trial) {
+      // Motions from ~1e-4 to ~0.05 l_p and rad: the range of a fracture run and beyond.
+      const double scale = std::pow(10.0, -4.0 + 2.7 * (0.5 + 0.5 * u(rng)));
+      const double phi_i = scale * u(rng), phi_j = scale * u(rng);
+      const auto Pi = moved(sp, b.i, scale * Vec2(u(rng), u(rng)), phi_i);
+      const auto Pj = moved(sp, b.j, scale * Vec2(u(rng), u(rng)), phi_j);
+      const Vec2 Ri = sp.grains[b.i].centroid, Rj = sp.grains[b.j].centroid;
+      geometry::Overlap fast;
+      const auto res = geometry::neighbour_overlap(Pi, Pj, Ri, Rj, phi_i - phi_j, cert, 1e-10, fast);
+      const double ex = exact_area(Pi, Pj);
+      if (res == geometry::NeighbourResult::separated) {
+        ++separated;
+        ASSERT_LT(ex, 1e-14) << "certified separated, exact area " << ex;
+        continue;
+      }
+      if (res == geometry::NeighbourResult::generic) {
+        ++generic;
+        continue;
+      }
+      ++computed;
+      const auto ref = geometry::overlap_from_edge(Pi, Pj, Ri, Rj, 1e-10, static_cast<std::size_t>(j0));
+      ASSERT_EQ(fast.valid, ref.valid) << fast.area << " " << ref.area;
+      if (!fast.valid) continue;
+      ++valid;
+      const double tol = 1e-12 * std::max(1.0, Ri.norm() * Ri.norm());
+      worst_area = std::max(worst_area, std::abs(fast.area - ref.area));
+      worst_exact = std::max(worst_exact, std::abs(fast.area - ex));
+      ASSERT_NEAR(fast.area, ref.area, tol);
+      ASSERT_NEAR(fast.area, ex, tol);
+      ASSERT_LT((fast.centroid - ref.centroid).norm(), 1e-10);
+      ASSERT_EQ(fast.n_crossings, ref.n_crossings);
+      ASSERT_LT((fast.normal - ref.normal).norm(), 1e-9 + 1e-12 / std::sqrt(fast.area));
+    }
+  }
+  EXPECT_GT(certified, static_cast<int>(sp.beams.size() * 9 / 10)) << "certificates for most neighbours";
+  EXPECT_GT(separated, 100);
+  EXPECT_GT(valid, 1000);
+  RecordProperty("separated", separated);
+  RecordProperty("computed", computed);
+  RecordProperty("generic", generic);
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.3e", worst_area);
+  RecordProperty("worst_area_vs_clipper", buf);
+  std::snprintf(buf, sizeof buf, "%.3e", worst_exact);
+  RecordProperty("worst_area_vs_exact", buf);
+}
