@@ -473,6 +473,8 @@ StudyResult analyse(const Plan& plan, const std::vector<std::vector<RunObs>>& ru
       mr.steps_per_s = mean_over(rs, [](const RunObs& r) { return r.steps_per_s; });
       mr.steps = mean_over(rs, [](const RunObs& r) { return static_cast<double>(r.steps); });
       mr.cpu_s = mean_over(rs, [](const RunObs& r) { return r.cpu_s; });
+      mr.dt = mean_over(rs, [](const RunObs& r) { return r.dt; });
+      mr.run_saving = kNaN;
       mr.cost_share = kNaN;
       mr.cost_share_per_step = kNaN;
       if (f.knob == "effects" && !mr.is_reference) {
@@ -484,6 +486,11 @@ StudyResult analyse(const Plan& plan, const std::vector<std::vector<RunObs>>& ru
         // Per step, the least over the seeds of each setting (least disturbed by other load).
         const double on = least_per_step(ref, ""), off = least_per_step(rs, "");
         mr.cost_share_per_step = cost_share_per_step(on, 1.0, off, 1.0);
+        const double cpu_on = mean_over(ref, [](const RunObs& r) { return r.cpu_s; });
+        const double wall_on = mean_over(ref, [](const RunObs& r) { return r.wall_s; });
+        mr.run_saving = std::isfinite(cpu_on) && std::isfinite(mr.cpu_s) && cpu_on > 0 ? 1.0 - mr.cpu_s / cpu_on
+                        : wall_on > 0                                                   ? 1.0 - mr.wall_s / wall_on
+                                                                                        : kNaN;
         std::set<std::string> names;
         for (const auto& r : ref)
           for (const auto& [k, v] : r.phase_seconds) names.insert(k);
@@ -566,6 +573,9 @@ nlohmann::json to_json(const Plan& plan, const StudyResult& r, const std::vector
   j["preset"] = preset_name(plan.preset);
   j["base_overrides"] = plan.base;
   j["energy_tolerance"] = plan.energy_tolerance;
+  j["criterion"] = "a setting passes when |error| <= scatter in peak_force, peak_time, damage_at_peak, bursts and "
+                   "tau, and |mean energy residual| <= energy_tolerance; a knob's recommendation is its cheapest "
+                   "passing setting (mean wall time per run)";
   j["seeds"] = plan.seeds;
   j["observables"] = kObservableNames;
   nlohmann::json settings = nlohmann::json::array();
@@ -608,11 +618,12 @@ nlohmann::json to_json(const Plan& plan, const StudyResult& r, const std::vector
                         {"is_reference", mr.is_reference}, {"passes", mr.passes}, {"runs", mr.runs},
                         {"wall_s", jnum(mr.wall_s)}, {"wall_sd", jnum(mr.wall_sd)},
                         {"cpu_s", jnum(mr.cpu_s)},  {"grain_steps_per_s", jnum(mr.steps_per_s)},
-                        {"steps", jnum(mr.steps)}};
+                        {"steps", jnum(mr.steps)}, {"dt", jnum(mr.dt)}};
       if (f.knob == "effects" && !mr.is_reference) {
         jm["cost_share"] = jnum(mr.cost_share);
         jm["cost_share_per_step"] = jnum(mr.cost_share_per_step);
         jm["effect_phases"] = plan.settings[mr.setting].effect_phases;
+        jm["run_saving"] = jnum(mr.run_saving);
         nlohmann::json ps = nlohmann::json::object();
         for (const auto& [k, v] : mr.phase_share) ps[k] = jnum(v);
         jm["phase_share_saved"] = ps;
@@ -650,10 +661,10 @@ std::string to_markdown(const Plan& plan, const StudyResult& r) {
         << f.members[f.reference].value << " (its row: mean ± scatter over seeds).\n\n";
     out << "| value | setting | wall s/run | CPU s/run | grain-steps/s |";
     for (const auto* n : kObservableNames) out << ' ' << n << " |";
-    if (f.knob == "effects") out << " cost share |";
+    if (f.knob == "effects") out << " step cost share | Δt ratio | run saving |";
     out << " passes |\n|---|---|---|---|---|";
     for (std::size_t o = 0; o < kObservables; ++o) out << "---|";
-    if (f.knob == "effects") out << "---|";
+    if (f.knob == "effects") out << "---|---|---|";
     out << "---|\n";
     for (std::size_t m = 0; m < f.members.size(); ++m) {
       const auto& mr = f.members[m];
@@ -661,12 +672,19 @@ std::string to_markdown(const Plan& plan, const StudyResult& r) {
           << plan.settings[mr.setting].name << "` | " << fmt::format("{:.1f}", mr.wall_s) << " | "
           << fmt::format("{:.1f}", mr.cpu_s) << " | " << fmt::format("{:.3g}", mr.steps_per_s) << " |";
       for (std::size_t o = 0; o < kObservables; ++o) out << ' ' << cell(mr.obs[o], mr.is_reference) << " |";
-      if (f.knob == "effects")
-        out << ' ' << (mr.is_reference ? std::string("—") : fmt::format("{:.0f} %", 100.0 * mr.cost_share)) << " |";
+      if (f.knob == "effects") {
+        if (mr.is_reference)
+          out << " — | — | — |";
+        else
+          out << fmt::format(" {:.0f} % | {:.2f} | {:.0f} % |", 100.0 * mr.cost_share,
+                             mr.dt / f.members[f.reference].dt, 100.0 * mr.run_saving);
+      }
       out << ' ' << (mr.is_reference ? "ref" : (mr.passes ? "yes" : "no")) << " |\n";
     }
   }
-  out << "\nRecommended (per knob, the cheapest value whose error is below the scatter in every observable):";
+  out << fmt::format("\nRecommended (per knob, the cheapest value whose error is below the scatter in every physical "
+                     "observable, with |energy residual| ≤ {:g} of the plate work):",
+                     plan.energy_tolerance);
   for (const auto& f : r.families)
     if (f.knob != "effects")
       out << "\n- " << f.knob << ": "

@@ -190,8 +190,13 @@ struct MemberResult {
   double cpu_s = 0.0;                        ///< mean CPU time per run [s] (NaN if unknown)
   double steps_per_s = 0.0;                  ///< mean grain-steps/s
   double steps = 0.0;                        ///< mean number of steps per run
+  double dt = 0.0;                           ///< mean Δt [τ]
   double cost_share = 0.0;                   ///< effects: share of the step time the effect costs (NaN otherwise)
   double cost_share_per_step = 0.0;          ///< effects: the same from least per-step seconds (a check)
+  /// effects: 1 − CPU time per run without / with (wall time where CPU time is unknown). Unlike
+  /// the cost share it includes what the effect does to Δt (its damping can lower the stability
+  /// limit) and to how long the run lasts.
+  double run_saving = 0.0;
   std::map<std::string, double> phase_share; ///< effects: per phase, the saved share of the step time (per step)
 };
 

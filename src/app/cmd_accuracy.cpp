@@ -176,6 +176,9 @@ int cmd_accuracy(const AccuracyOptions& opt) {
   base_ov.insert(base_ov.end(), opt.set.begin(), opt.set.end());
   const scene::SceneDef base = opt.scene.empty() ? scene::parse_scene("", "accuracy base scene", base_ov)
                                                  : scene::load_scene(opt.scene, base_ov);
+  for (std::size_t a = 0; a < opt.seeds.size(); ++a)
+    for (std::size_t b = a + 1; b < opt.seeds.size(); ++b)
+      if (opt.seeds[a] == opt.seeds[b]) throw SceneError(fmt::format("--seeds: seed {} given twice", opt.seeds[a]));
   acc::Plan plan = acc::make_plan(preset, base, opt.seeds);
   plan.base = base_ov;
   plan.energy_tolerance = opt.energy_tolerance;
@@ -321,6 +324,7 @@ int cmd_accuracy(const AccuracyOptions& opt) {
   result.t_corr = t_corr;
 
   nlohmann::json j = acc::to_json(plan, result, obs);
+  j["base_scene"] = opt.scene.empty() ? std::string("built-in defaults + base_overrides") : opt.scene;
   j["machine"] = machine_info();
   j["started"] = started;
   j["finished"] = now_iso();
@@ -331,18 +335,44 @@ int cmd_accuracy(const AccuracyOptions& opt) {
   j["runs_started"] = todo.size();
   j["runs_skipped"] = skipped;
   j["study_wall_s"] = runs_wall;
-  double sum_wall = 0.0;
+  double sum_wall = 0.0, sum_cpu = 0.0;
   for (const auto& row : obs)
     for (const auto& r : row)
-      if (r.ok && std::isfinite(r.wall_s)) sum_wall += r.wall_s;
+      if (r.ok) {
+        if (std::isfinite(r.wall_s)) sum_wall += r.wall_s;
+        if (std::isfinite(r.cpu_s)) sum_cpu += r.cpu_s;
+      }
   j["sum_run_wall_s"] = sum_wall;
+  j["sum_run_cpu_s"] = sum_cpu;
+  // Every invocation on this folder, so that a resumed study still says what the runs cost.
+  const fs::path inv_path = root / "invocations.json";
+  nlohmann::json inv = nlohmann::json::array();
+  if (fs::exists(inv_path)) {
+    try {
+      inv = nlohmann::json::parse(slurp(inv_path));
+    } catch (const std::exception&) {
+      inv = nlohmann::json::array();
+    }
+    if (!inv.is_array()) inv = nlohmann::json::array();
+  }
+  inv.push_back({{"started", started}, {"finished", now_iso()}, {"preset", acc::preset_name(preset)},
+                 {"runs_started", todo.size()}, {"runs_skipped", skipped}, {"jobs", jobs},
+                 {"runs_wall_s", runs_wall}, {"loadavg_start", load_start}, {"loadavg_end", loadavg()}});
+  io::write_text_atomic(inv_path, inv.dump(2) + "\n");
+  j["invocations"] = inv;
   io::write_text_atomic(root / "accuracy.csv", acc::to_csv(plan, result));
   io::write_text_atomic(root / "accuracy.json", j.dump(2) + "\n");
+  std::string history;
+  for (const auto& i : inv)
+    history += fmt::format("\n- {}: {} runs started, {} skipped, {} at once, {} (load average {} → {})",
+                           i.value("started", std::string()), i.value("runs_started", 0), i.value("runs_skipped", 0),
+                           i.value("jobs", 0), fmt_duration(i.value("runs_wall_s", 0.0)),
+                           i.value("loadavg_start", std::string()), i.value("loadavg_end", std::string()));
   io::write_text_atomic(root / "accuracy.md",
-                        fmt::format("# Accuracy study ({} preset)\n\nMachine: {} ({} cores), {}; load average {} → {}; "
-                                    "runs took {} ({} run-seconds in all, {} at once).\n",
-                                    acc::preset_name(preset), j["machine"]["cpu"].get<std::string>(), cores, started,
-                                    load_start, loadavg(), fmt_duration(runs_wall), static_cast<long>(sum_wall), jobs) +
+                        fmt::format("# Accuracy study ({} preset)\n\nMachine: {} ({} cores). The runs took {:.0f} s of "
+                                    "wall time and {:.0f} s of CPU time in all (each on {} thread(s)). Invocations:{}\n",
+                                    acc::preset_name(preset), j["machine"]["cpu"].get<std::string>(), cores, sum_wall,
+                                    sum_cpu, threads, history) +
                             acc::to_markdown(plan, result));
 
   int rc = failed.empty() && result.failed_runs.empty() ? 0 : 1;

@@ -318,6 +318,8 @@ TEST(AccuracyStudy, ErrorsScatterRecommendationAndEffects) {
     if (name == "no_friction") {
       EXPECT_NEAR(m.cost_share, 0.25, 1e-12);
       EXPECT_NEAR(m.cost_share_per_step, 0.25, 1e-12);
+      EXPECT_NEAR(m.run_saving, 0.25, 1e-12);  // no CPU times: 1 − 15 s / 20 s of wall time
+      EXPECT_DOUBLE_EQ(m.dt, 0.01);
       EXPECT_NEAR(m.phase_share.at("contacts"), 0.25, 1e-12);
       EXPECT_NEAR(m.phase_share.at("beams"), 0.0, 1e-12);
       EXPECT_TRUE(m.passes);
