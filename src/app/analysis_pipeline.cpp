@@ -337,7 +337,9 @@ struct Curves {
     if (f.status != "ok") return;
     for (const double xi : x) {
       const double yi = y(xi);
-      if (!std::isfinite(yi)) continue;
+      // Subnormal densities are dropped: they are invisible on any axis, and many CSV readers
+      // (std::stod among them) reject them as out of range.
+      if (!std::isfinite(yi) || (yi != 0.0 && std::abs(yi) < std::numeric_limits<double>::min())) continue;
       csv.row(f.limit, f.pool, f.m, f.observable, f.model, f.method, xi, yi, xi / scale, yi * scale);
     }
   }
@@ -464,7 +466,7 @@ JointFit fit_joint_cutoff(const std::vector<std::vector<std::int64_t>>& samples,
 }  // namespace
 double log_norm_cutoff_quad(double tau, double lb, double d, double lxmin) {
   // Exponent φ(u) = (1−τ)u − e^{δ(u − ln b)}; its slope λ = (1−τ) − δ e^{δ(u − ln b)} sets the
-  // panel width h = 0.15/max(1, |λ|) of composite Simpson (halved until the far end obeys it too),
+  // panel width h = 0.15/max(|λ|, √|φ''|, 0.03) of composite Simpson (halved until the far end obeys it too),
   // so (λh)^4/180 < 3e−6 per panel: |Δ ln Z| < 1e−4 against the closed form where that is exact. The
   // integral ends where y = (x/b)^δ reaches max(90, 3y* + 60), y* = (1−τ)/δ the maximum of the
   // integrand in y: the left-out tail is below e^−40 of the peak.
@@ -481,7 +483,10 @@ double log_norm_cutoff_quad(double tau, double lb, double d, double lxmin) {
   };
   double u = lxmin;
   for (int panel = 0; panel < 200000 && u < uhi; ++panel) {
-    auto width = [&](double v) { return 0.15 / std::max(1.0, std::abs((1.0 - tau) - d * std::exp(d * (v - lb)))); };
+    auto width = [&](double v) {  // from the slope λ and the curvature φ'' = −δ² e^{δ(v − ln b)}
+      const double y = std::exp(d * (v - lb));
+      return 0.15 / std::max({std::abs((1.0 - tau) - d * y), d * std::sqrt(y), 0.03});
+    };
     double h = width(u);
     for (int k = 0; k < 40 && width(u + 2.0 * h) < h; ++k) h *= 0.5;  // the slope at the far end too
     h = std::min(h, 0.5 * (uhi - u));
@@ -538,7 +543,9 @@ an::CutoffFit fit_cutoff_cont_quad(const std::vector<double>& x, double xmin, st
         }
   }
   const std::vector<double> step = fd ? std::vector<double>{0.3, 0.5} : std::vector<double>{0.3, 0.5, 0.3};
-  const an::MinResult r = an::multistart(f, starts, step);
+  an::NelderMeadOptions nm;
+  nm.max_evals = 4000;  // per start: a converging start needs a few hundred; degenerate valleys never end
+  const an::MinResult r = an::multistart(f, starts, step, nm);
   an::CutoffFit out;
   out.tau = r.x[0];
   out.b = std::exp(r.x[1]);
@@ -916,9 +923,9 @@ struct Analysis {
                                                           kNaN, static_cast<double>(f.n), f.log_likelihood};
                              },
                              opt, threads));
-      // The exponential part is normalised from l = 1: c e^{−(l−1)/b} (fit_ctj_mixture).
+      // The paper's form a l^−γ + c e^−l/b (fit_ctj_mixture defines c for e^{−l/b}).
       curves_int(x, N, scale, [g = x.value("gamma"), b = x.value("b"), a = x.value("a"), c = x.value("c")](double k) {
-        return a * std::pow(k, -g) + c * std::exp(-(k - 1.0) / b);
+        return a * std::pow(k, -g) + c * std::exp(-k / b);
       });
     } else {
       auto& p = add(make_fit(mk("powerlaw_bounded", "mle"), {"tau"}, S,
@@ -1619,13 +1626,15 @@ json run_pipeline(const std::vector<RunData>& runs, const PipelineOptions& opt, 
   series_csv.write(tmp / "burst_series.csv");
   O.curves.csv.write(tmp / "curves.csv");
   Csv fits_csv{{"limit", "pool", "m", "observable", "model", "method", "param", "value", "se_fit", "se_boot", "n", "runs",
-                "status"},
+                "status", "degenerate"},
                {}};
   json fits_json = json::array();
   for (const auto& f : O.fits) {
-    for (std::size_t i = 0; i < f.names.size(); ++i)
+    for (std::size_t i = 0; i < f.names.size(); ++i) {
+      const bool deg = f.extra.contains("degenerate") && f.extra["degenerate"].contains(f.names[i]);
       fits_csv.row(f.limit, f.pool, f.m, f.observable, f.model, f.method, f.names[i], f.values[i], f.se_fit[i],
-                   f.se_boot[i], f.n, f.runs, f.status);
+                   f.se_boot[i], f.n, f.runs, f.status, deg ? 1 : 0);
+    }
     fits_json.push_back(fit_json(f));
   }
   fits_csv.write(tmp / "fits.csv");

@@ -36,6 +36,7 @@ struct FiguresOptions {
   std::string python;
   std::string scripts;
   std::string validation;
+  std::string frames;
   bool reanalyze = false;
   PipelineOptions pipe;
 };
@@ -207,7 +208,8 @@ int cmd_figures(const FiguresOptions& opt) {
   }
   fs::remove_all(logdir);
 
-  for (const auto& [limit, frame] : latest_frames(root)) {
+  const fs::path frames_root = opt.frames.empty() ? root : fs::path(opt.frames);
+  for (const auto& [limit, frame] : latest_frames(frames_root)) {
     const std::string name = "snapshot_" + limit + ".png";
     fs::copy_file(frame, figdir / name, fs::copy_options::overwrite_existing);
     produced.push_back(name);
@@ -239,6 +241,7 @@ const RegisterCommand reg_figures{
        sub.add_option("--python", opt->python, "Python with matplotlib (default $CRACKLE_PYTHON or /usr/bin/python3)");
        sub.add_option("--scripts", opt->scripts, "folder of the fig_*.py scripts (default: found automatically)");
        sub.add_option("--validation", opt->validation, "also write the validation table (Markdown) here");
+       sub.add_option("--frames", opt->frames, "where to look for rendered frames (**/frames/*.png; default DIR)");
        sub.add_flag("--reanalyze", opt->reanalyze, "run the analysis again even if DIR/analysis exists");
        sub.add_option("-B,--bootstrap", opt->pipe.bootstrap, "bootstrap replicates when analysing")->capture_default_str();
        sub.add_flag("-q,--quiet", opt->pipe.quiet, "less output");

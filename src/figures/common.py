@@ -87,18 +87,21 @@ class Fits:
                 continue
             if r["status"] != "ok":
                 return {}
-            out[r["param"]] = (r["value"], r["se_boot"], r["se_fit"])
+            out[r["param"]] = (r["value"], r["se_boot"], r["se_fit"], r.get("degenerate", 0.0) == 1.0)
         return out
 
 
 def pm(p, name, digits=2):
-    """'1.30 ± 0.12' from a fit dict (bootstrap error, else none)."""
+    """'1.30 ± 0.12' from a fit dict (bootstrap error, else none); '(degenerate)' when the analysis
+    flagged the parameter (at the edge of its search range)."""
     if name not in p or not finite(p[name][0]):
         return "?"
     v, e = p[name][0], p[name][1]
     s = f"{v:.{digits}f}" if abs(v) < 1e4 else f"{v:.3g}"
     if finite(e):
         s += f" ± {e:.{digits}f}" if abs(e) < 1e4 else f" ± {e:.2g}"
+    if p[name][3]:
+        s += " (degenerate)"
     return s
 
 
@@ -128,9 +131,29 @@ def _guard_empty(ax):
         ax.text(0.5, 0.5, "no samples", transform=ax.transAxes, ha="center", va="center", fontsize=8, color="0.4")
 
 
+def _tidy_log(ax):
+    """Log axes: no labels on minor ticks, and a y range set by the data points (markers), not by
+    fitted curves that may fall to 1e-300 beyond the data."""
+    from matplotlib.ticker import NullFormatter
+    for axis, scale in ((ax.xaxis, ax.get_xscale()), (ax.yaxis, ax.get_yscale())):
+        if scale == "log":
+            axis.set_minor_formatter(NullFormatter())
+    if ax.get_yscale() != "log":
+        return
+    ys = []
+    for line in ax.get_lines():
+        if line.get_marker() in (None, "None", "", " "):
+            continue
+        ys += [float(y) for y in line.get_ydata() if finite(float(y)) and float(y) > 0]
+    if ys:
+        lo, hi = min(ys), max(ys)
+        ax.set_ylim(lo / 5.0, hi * 5.0)
+
+
 def save(fig, out, stem):
-    for ax in fig.axes:
+    for ax in list(fig.axes) + [c for a in fig.axes for c in getattr(a, "child_axes", [])]:
         _guard_empty(ax)
+        _tidy_log(ax)
     for ext in ("pdf", "png"):
         fig.savefig(os.path.join(out, f"{stem}.{ext}"), dpi=150)
     plt.close(fig)

@@ -238,7 +238,49 @@ TEST(Pipeline, RecoversKnownExponentsOfASyntheticEnsemble) {
       EXPECT_NEAR(r["value"].get<double>(), 1.5, 0.05);
     }
   EXPECT_TRUE(found);
+  // Every fitted pmf drawn on the integers 1..N (the curves the figures plot) sums to one.
+  std::map<std::string, double> sums;
+  for (const auto& row : read_csv(d / "analysis" / "curves.csv")) {
+    const std::string obs = row.at("observable"), method = row.at("method"), model = row.at("model");
+    if (method != "mle" || (obs != "burst_size" && obs != "ctj" && obs != "nucleation")) continue;
+    sums[row.at("limit") + " " + row.at("pool") + " " + row.at("m") + " " + obs + " " + model] += std::stod(row.at("y"));
+  }
+  EXPECT_GE(sums.size(), 8u);
+  for (const auto& [k, v] : sums) EXPECT_NEAR(v, 1.0, 1e-6) << k;
   const std::string md = app::validation_markdown(a);
   EXPECT_NE(md.find("| V2 | μ^s"), std::string::npos);
   EXPECT_NE(md.find("1.9 ± 0.1"), std::string::npos);
+}
+
+// The waiting-time fit integrates its normaliser numerically: it agrees with the closed form
+// (b^{1−τ}/δ) Γ((1−τ)/δ, (x_min/b)^δ) wherever that is accurate, and recovers τ near 1, where the
+// closed form's Γ(s, x) for 0 < s ≪ 1 cancels catastrophically.
+TEST(Pipeline, WaitingTimeNormaliserAndFitNearTauOne) {
+  double worst = 0.0;
+  for (const double tau : {-3.0, 0.3, 0.8, 1.5, 1.9, 2.5, 4.0})
+    for (const double b : {0.5, 5.0, 100.0, 1e4})
+      for (const double d : {0.05, 0.3, 1.0, 1.5, 5.0, 30.0}) {
+        const double s = (1.0 - tau) / d;
+        if (s > 0.0 && s < 0.05) continue;  // the region where the closed form is unreliable
+        const double lib = analysis::log_norm_cutoff_cont(tau, b, d, 0.1);
+        const double q = app::log_norm_cutoff_quad(tau, std::log(b), d, std::log(0.1));
+        worst = std::max(worst, std::abs(lib - q) / std::max(1.0, std::abs(lib)));
+      }
+  EXPECT_LT(worst, 2e-4);
+
+  // τ = 1.05, exponential cutoff at b = 20, x ≥ 0.1: a Pareto proposal accepted with e^{−x/b}.
+  analysis::Rng rng(11);
+  std::vector<double> x;
+  while (x.size() < 3000) {
+    const double v = 0.1 * std::pow(1.0 - rng.uniform(), -1.0 / 0.05);
+    if (rng.uniform() < std::exp(-(v - 0.1) / 20.0)) x.push_back(v);
+  }
+  const auto f = app::fit_cutoff_cont_quad(x, 0.1, 1.0);
+  ASSERT_TRUE(std::isfinite(f.se_tau));
+  EXPECT_NEAR(f.tau, 1.05, 4 * f.se_tau + 0.01);
+  EXPECT_NEAR(f.b, 20.0, 4 * f.se_b + 1.0);
+  EXPECT_NEAR(f.log_likelihood, analysis::cutoff_loglik_cont(x, f.tau, f.b, 1.0, 0.1), 0.05);
+  const auto g = app::fit_cutoff_cont_quad(x, 0.1);  // δ free: close to 1
+  EXPECT_NEAR(g.tau, 1.05, 4 * g.se_tau + 0.02);
+  EXPECT_NEAR(g.delta, 1.0, 4 * g.se_delta + 0.05);
 }
