@@ -668,7 +668,7 @@ RunData load_run(const fs::path& dir, const fs::path& root, std::size_t curve_po
   r.dt = s["dt"].get<double>();
   r.steps = s.value("steps", std::uint64_t{0});
   r.multi_break_steps_summary = s.contains("multi_break_steps") ? s["multi_break_steps"].get<long>() : -1;
-  r.t_corr = def.analysis.t_corr_steps * r.dt;
+  r.t_corr = def.analysis.t_corr > 0.0 ? def.analysis.t_corr : def.analysis.t_corr_steps * r.dt;
   if (r.N == 0) throw std::runtime_error(dir.string() + ": no weak-line beams");
 
   const auto ev = an::time_ordered(an::read_events_csv((dir / "events.csv").string()));
@@ -1646,7 +1646,7 @@ json run_pipeline(const std::vector<RunData>& runs, const PipelineOptions& opt, 
                   {"high_disorder_m", opt.high_disorder_m}, {"t_min_factor", opt.t_min_factor},
                   {"t_min_at_mode", opt.t_min_at_mode}};
   j["definitions"] = {
-      {"burst", "consecutive breaks with t_{i+1} - t_i < t_corr (t_corr = analysis.t_corr_steps Δt)"},
+      {"burst", "consecutive breaks with t_{i+1} - t_i < t_corr (t_corr = analysis.t_corr [τ] if set, else analysis.t_corr_steps Δt)"},
       {"coherence_filter", "bursts with h/Δ > analysis.coherence l_p removed; singletons always kept"},
       {"waiting_time", "end of one burst to the start of the next, on the unfiltered sequence; fits on T ≥ T_min"},
       {"limit", "stretching when breaking.lambda_eps < 1, otherwise bending"},

@@ -44,7 +44,7 @@ double expected_duration(const model::Specimen& sp, const scene::SceneDef& def, 
   if (def.run.t_max > 0) return def.run.t_max;
   const double span = sp.plates.size() >= 2 ? sp.plates[1].centre.x() - sp.plates[0].centre.x() : sp.length;
   const double eps = def.breaking.lambda_eps < 1.0 ? 1.5 * def.breaking.lambda_eps : 2.0 * 1.5 * 0.05;
-  const double t = eps * span * span / (6.0 * sp.height) / def.plates.speed;
+  const double t = eps * span * span / (6.0 * sp.height) / def.plates.speed + 0.5 * def.plates.ramp_time;
   return std::min(t, static_cast<double>(def.run.max_steps) * dt);
 }
 

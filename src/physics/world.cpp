@@ -379,6 +379,19 @@ void World::rebuild_beam_slots() {
   beam_push_.layout(n_, m, [&](std::size_t s) { return std::pair{slot_[s].i, slot_[s].j}; });
 }
 
+double plate_velocity(const scene::PlatesDef& p, double t) {
+  if (p.ramp_time <= 0.0 || t >= p.ramp_time) return p.speed;
+  if (t <= 0.0) return 0.0;
+  return 0.5 * p.speed * (1.0 - std::cos(M_PI * t / p.ramp_time));
+}
+
+double plate_displacement(const scene::PlatesDef& p, double t) {
+  if (t <= 0.0) return 0.0;
+  if (p.ramp_time <= 0.0) return p.speed * t;
+  if (t >= p.ramp_time) return p.speed * (t - 0.5 * p.ramp_time);
+  return p.speed * (0.5 * t - p.ramp_time / (2.0 * M_PI) * std::sin(M_PI * t / p.ramp_time));
+}
+
 // ---- phases ---------------------------------------------------------------------------
 
 void World::phase_predict() {
@@ -388,7 +401,9 @@ void World::phase_predict() {
 
 void World::phase_move_plates() {
   // The top plate moves down at v0; the supports are fixed. Evaluated at t + Δt.
-  plate_disp_ = def_.plates.speed * (t_ + ts_.dt);
+  const double t = t_ + ts_.dt;
+  plate_disp_ = plate_displacement(def_.plates, t);
+  plate_speed_ = plate_velocity(def_.plates, t);
   for (std::size_t p = 0; p < plates_.size(); ++p) {
     model::Plate moved = plates_[p];
     if (moved.moving) moved.centre.y() -= plate_disp_;
@@ -681,7 +696,7 @@ template <bool Damping, bool Friction>
 void World::phase_plates() {
   const std::size_t m = plate_pairs_.size();
   double fel = 0.0, fdamp = 0.0, pe = 0.0, pd = 0.0, work = 0.0;
-  const Vec2 v_top{0.0, -def_.plates.speed};
+  const Vec2 v_top{0.0, -plate_speed_};
   for (std::size_t s = 0; s < m; ++s) {
     const auto [p, g] = plate_pairs_[s];
     const auto pg = polygon(g);

@@ -67,6 +67,13 @@ struct TimeStepInfo {
 /// Estimate of the stability limit for a specimen and scene (no World needed).
 TimeStepInfo estimate_time_step(const model::Specimen& sp, const scene::SceneDef& def);
 
+/// The loading plate's speed at time t: v0 (1 − cos(π t/T_r))/2 for t < T_r (`plates.ramp_time`),
+/// then v0. A smooth start excites the bar's slow bending modes far less than a jump to v0.
+double plate_velocity(const scene::PlatesDef& p, double t);
+/// Its displacement, the integral of plate_velocity from 0: v0 (t/2 − T_r/(2π) sin(π t/T_r)) for
+/// t < T_r, then v0 (t − T_r/2).
+double plate_displacement(const scene::PlatesDef& p, double t);
+
 class World {
  public:
   /// Throws scene::SceneError when integrator.dt exceeds the stability limit and
@@ -232,6 +239,7 @@ class World {
   std::vector<std::vector<Vec2>> plate_poly_;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> plate_pairs_;  // (plate, grain)
   double plate_disp_ = 0.0;
+  double plate_speed_ = 0.0;  ///< the top plate's speed at t + Δt (set by move_plates)
 
   // records
   std::uint64_t step_ = 0;

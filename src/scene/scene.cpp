@@ -86,6 +86,7 @@ const std::vector<KeySpec>& key_specs() {
       spec("plates", &S::plates, "support_inset", &PlatesDef::support_inset, "l_p", "support plate centres at x = inset and x = L - inset", at_least(0)),
       spec("plates", &S::plates, "load_offset", &PlatesDef::load_offset, "l_p", "loading plate centre at x = L/2 + offset"),
       spec("plates", &S::plates, "speed", &PlatesDef::speed, "l_p/τ", "speed v0 of the loading plate", above(0)),
+      spec("plates", &S::plates, "ramp_time", &PlatesDef::ramp_time, "τ", "the plate speed rises smoothly, v0 (1 − cos(π t/T_r))/2, over this time; 0 = at once", at_least(0)),
       spec("plates", &S::plates, "friction", &PlatesDef::friction, "-", "Coulomb coefficient between plates and grains", at_least(0)),
       // [contact]
       spec("contact", &S::contact, "damping", &ContactDef::damping, "-", "normal damping γ_n in F_d = -γ_n sqrt(m_eff E t) v_n", at_least(0)),
@@ -133,6 +134,7 @@ const std::vector<KeySpec>& key_specs() {
       spec("render", &S::render, "draw_cracks", &RenderDef::draw_cracks, "-", "draw the crack along the shared edges of broken beams"),
       // [analysis]
       spec("analysis", &S::analysis, "t_corr_steps", &AnalysisDef::t_corr_steps, "Δt", "burst correlation time t_corr in time steps", above(0)),
+      spec("analysis", &S::analysis, "t_corr", &AnalysisDef::t_corr, "τ", "burst correlation time in τ; > 0 replaces t_corr_steps × Δt", at_least(0)),
       spec("analysis", &S::analysis, "coherence", &AnalysisDef::coherence, "l_p", "drop bursts with h/Δ above this", above(0)),
       spec("analysis", &S::analysis, "nucl_window_lo", &AnalysisDef::nucl_window_lo, "L_c", "l_nucl sampled while the crack length is above this", between(0, 1)),
       spec("analysis", &S::analysis, "nucl_window_hi", &AnalysisDef::nucl_window_hi, "L_c", "... and below this", between(0, 1)),

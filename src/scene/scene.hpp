@@ -57,6 +57,7 @@ struct PlatesDef {
   double support_inset = 2.5;        ///< support centres at x = inset and L - inset [l_p]
   double load_offset = 0.0;          ///< top plate centre at x = L/2 + offset [l_p]
   double speed = 3e-4;               ///< v0 of the top plate [l_p/τ]
+  double ramp_time = 0.0;            ///< the top plate's speed rises as v0 (1 − cos(π t/T_r))/2 over T_r [τ]; 0 = at once
   double friction = 0.3;             ///< μ between plates and grains
 };
 
@@ -119,6 +120,7 @@ struct RenderDef {
 
 struct AnalysisDef {
   double t_corr_steps = 10.0;        ///< burst correlation time in units of Δt
+  double t_corr = 0.0;               ///< burst correlation time [τ]; > 0 replaces t_corr_steps Δt
   double coherence = 2.0;            ///< drop bursts with h/Δ above this [l_p]
   double nucl_window_lo = 0.4;       ///< l_nucl sampled at crack length in [lo, hi] × L_c
   double nucl_window_hi = 0.6;

@@ -377,3 +377,79 @@ TEST(Validation, SmallBarBreaksThroughWithPeakAndSoftening) {
   EXPECT_LE(w.events().front().t, t_peak + 1e-9);
   EXPECT_GT(w.events().back().t, t_peak);
 }
+
+namespace {
+
+/// RMS residual of the small bar's plate force F(δ) about its own least-squares line over
+/// δ in [δ_end/2, δ_end], relative to the mean force there; loading at v0 with the ramp T_r.
+/// An oscillation about the quasi-static response shows as residual; a straight F(δ) has none.
+double transient_rms(double v0, double ramp, double d_end) {
+  auto keys = small_bar_keys();
+  keys.insert(keys.end(), {"plates.speed=" + std::to_string(v0), "plates.ramp_time=" + std::to_string(ramp),
+                           "effects.breaking=false", "run.stop_when_broken=false", "integrator.scheme=verlet",
+                           "integrator.dt_fraction=0.5"});
+  auto def = scene::parse_scene("", "test", keys);
+  const auto sp = model::build_specimen(def);
+  physics::World w(sp, def);
+  std::vector<double> d, f;
+  while (w.deflection() < d_end) {
+    w.step();
+    const auto fs = w.force_sample();
+    if (fs.deflection < 0.5 * d_end) continue;
+    d.push_back(fs.deflection);
+    f.push_back(fs.f_elastic + fs.f_damping);
+  }
+  const double n = static_cast<double>(d.size());
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (std::size_t k = 0; k < d.size(); ++k) {
+    sx += d[k];
+    sy += f[k];
+    sxx += d[k] * d[k];
+    sxy += d[k] * f[k];
+  }
+  const double b = (n * sxy - sx * sy) / (n * sxx - sx * sx), a = (sy - b * sx) / n;
+  double s2 = 0.0;
+  for (std::size_t k = 0; k < d.size(); ++k) s2 += (f[k] - a - b * d[k]) * (f[k] - a - b * d[k]);
+  return std::sqrt(s2 / n) / (sy / n);
+}
+
+}  // namespace
+
+TEST(Validation, PlateSpeedRampIsSmoothAndItsDisplacementIsItsIntegral) {
+  scene::PlatesDef p;
+  p.speed = 0.003;
+  p.ramp_time = 50.0;
+  // Trapezoid rule on a fine grid: error ~ h² v'' T/12 ≈ 1e-10 l_p here.
+  const int n = 100000;
+  const double h = 80.0 / n;
+  double x = 0.0, worst = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const double t = k * h;
+    x += 0.5 * h * (physics::plate_velocity(p, t) + physics::plate_velocity(p, t + h));
+    worst = std::max(worst, std::abs(x - physics::plate_displacement(p, t + h)));
+  }
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_DOUBLE_EQ(physics::plate_velocity(p, 0.0), 0.0);
+  EXPECT_NEAR(physics::plate_velocity(p, 25.0), 0.0015, 1e-15);
+  EXPECT_DOUBLE_EQ(physics::plate_velocity(p, 50.0), 0.003);
+  EXPECT_NEAR(physics::plate_displacement(p, 50.0), 0.003 * 25.0, 1e-15);
+  p.ramp_time = 0.0;
+  EXPECT_DOUBLE_EQ(physics::plate_velocity(p, 0.0), 0.003);
+  EXPECT_DOUBLE_EQ(physics::plate_displacement(p, 10.0), 0.03);
+}
+
+TEST(Validation, SmoothPlateStartFollowsTheQuasiStaticSlope) {
+  // Starting the plate at once at v0 rings the bar's slow bending modes: F(δ) oscillates about
+  // the quasi-static line (the paper-size bar: ±25 % before any beam breaks, which a force-peak
+  // detector can take for the peak). A (1 − cos) ramp over about two periods of the
+  // fundamental mode (≈ 30 τ for this 16 × 6 bar) removes most of it. Measured: 3.1 % of the
+  // mean force without the ramp, 0.21 % with it (×14); a factor 4 is required.
+  const double v0 = 0.002, d_end = 0.3;
+  const double abrupt = transient_rms(v0, 0.0, d_end);
+  const double ramped = transient_rms(v0, 60.0, d_end);
+  RecordProperty("rms_abrupt", std::to_string(abrupt));
+  RecordProperty("rms_ramped", std::to_string(ramped));
+  std::printf("relative RMS of F about its line: abrupt %.5f, ramped %.5f\n", abrupt, ramped);
+  EXPECT_GT(abrupt, 0.0);
+  EXPECT_LT(ramped, 0.25 * abrupt);
+}
