@@ -52,9 +52,8 @@ double cpu_seconds() {
 }
 
 int cmd_bench_render(const BenchRenderOptions& opt) {
-  if (opt.polygons < 16) throw std::invalid_argument("bench-render: --polygons must be at least 16");
-  if (opt.frames < 1) throw std::invalid_argument("bench-render: --frames must be at least 1");
-  if (opt.broken < 0.0 || opt.broken > 1.0) throw std::invalid_argument("bench-render: --broken must be in [0, 1]");
+  if (opt.width % 2 != 0 || opt.height % 2 != 0)
+    throw scene::SceneError("bench-render: --width and --height must be even (H.264 with yuv420p)");
   scene::SceneDef def = opt.scene.empty() ? scene::parse_scene("", "bench-render", opt.set)
                                           : scene::load_scene(opt.scene, opt.set);
   // Resize at the scene's aspect ratio to about `polygons` cells of the scene's cell size.
@@ -147,13 +146,13 @@ const RegisterCommand reg_bench_render{
     {"bench-render", "measure the off-screen renderer's frames per second per view, with and without encoding", 61,
      [](CLI::App& sub) {
       auto opt = std::make_shared<BenchRenderOptions>();
-      sub.add_option("--polygons", opt->polygons, "about this many polygons in the bar")->capture_default_str();
-      sub.add_option("--views", opt->views, "views to time: bar, tip, both")->capture_default_str();
-      sub.add_option("--frames", opt->frames, "timed frames per view")->capture_default_str();
-      sub.add_option("--width", opt->width, "frame width [px]")->capture_default_str();
-      sub.add_option("--height", opt->height, "frame height [px]")->capture_default_str();
-      sub.add_option("--steps", opt->steps, "World steps before the snapshot")->capture_default_str();
-      sub.add_option("--broken", opt->broken, "fraction of the weak line drawn broken")->capture_default_str();
+      sub.add_option("--polygons", opt->polygons, "about this many polygons in the bar")->capture_default_str()->check(CLI::Range(16, 10000000));
+      sub.add_option("--views", opt->views, "views to time: bar, tip, both")->capture_default_str()->check(CLI::IsMember({"bar", "tip", "both"}));
+      sub.add_option("--frames", opt->frames, "timed frames per view")->capture_default_str()->check(CLI::Range(1, 100000));
+      sub.add_option("--width", opt->width, "frame width [px] (even)")->capture_default_str()->check(CLI::Range(64, 8192));
+      sub.add_option("--height", opt->height, "frame height [px] (even)")->capture_default_str()->check(CLI::Range(64, 8192));
+      sub.add_option("--steps", opt->steps, "World steps before the snapshot")->capture_default_str()->check(CLI::Range(0, 100000000));
+      sub.add_option("--broken", opt->broken, "fraction of the weak line drawn broken")->capture_default_str()->check(CLI::Range(0.0, 1.0));
       sub.add_flag("!--no-encode", opt->encode, "do not time the H.264 encode");
       sub.add_option("--scene", opt->scene, "base scene (default: built-in defaults)");
       sub.add_option("--set", opt->set, "override scene keys: --set section.key=value ...")->take_all();

@@ -458,3 +458,40 @@ TEST(RenderCli, BadInputIsOneMessageAndExitCode2) {
 }
 
 }  // namespace
+
+namespace {
+
+// crackle bench-render measures, it does not assert speed: here only that it renders the bar
+// it was asked for, in every view, and reports a finite, positive rate for each (the numbers
+// themselves go to docs/performance.md).
+TEST(BenchRender, ReportsAFiniteFrameRatePerViewForTheRequestedBar) {
+  const Result r = crackle("bench-render --polygons 400 --frames 2 --steps 5 --width 320 --height 180 --no-encode");
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::istringstream in(r.output);
+  std::string line;
+  std::size_t polygons = 0;
+  std::vector<std::string> views;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::string first;
+    ls >> first;
+    if (first == "bar" && line.find("polygons") != std::string::npos) {
+      const auto c = line.find(": ");
+      polygons = std::stoul(line.substr(c + 2));
+      continue;
+    }
+    if (first != "bar" && first != "tip" && first != "both") continue;
+    double setup = 0, first_ms = 0, per = 0, geom = 0, rast = 0, read = 0, fps = 0;
+    if (!(ls >> setup >> first_ms >> per >> geom >> rast >> read >> fps)) continue;
+    views.push_back(first);
+    EXPECT_TRUE(std::isfinite(fps) && fps > 0.0) << line;
+    EXPECT_NEAR(1000.0 / per, fps, 0.01 * fps) << line;
+  }
+  EXPECT_EQ(views, (std::vector<std::string>{"bar", "tip", "both"})) << r.output;
+  EXPECT_GT(polygons, 300u) << r.output;
+  EXPECT_LT(polygons, 500u) << r.output;
+  const Result bad = crackle("bench-render --polygons 4");
+  EXPECT_EQ(bad.code, 2) << bad.output;
+}
+
+}  // namespace
