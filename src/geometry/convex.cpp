@@ -115,19 +115,11 @@ struct Ring {
 
 enum class StepResult { unchanged, clipped, empty };
 
-inline StepResult ring_clip(const Ring& in, double ax, double ay, double bx, double by, int clip_label,
-                            Ring& out) {
-  const double abx = bx - ax, aby = by - ay;
+/// The Sutherland–Hodgman step on `in` for signed distances d[k] of its vertices to the clip line
+/// (≥ 0 inside): writes the clipped ring to `out` and returns its vertex count. Vertices created
+/// on the line get `clip_label`.
+inline std::size_t ring_clip_known(const Ring& in, const double* d, int clip_label, Ring& out) {
   const std::size_t m = in.n;
-  double d[kMaxStackVertices];
-  double dmin = std::numeric_limits<double>::infinity(), dmax = -dmin;
-  for (std::size_t k = 0; k < m; ++k) {
-    d[k] = abx * (in.y[k] - ay) - aby * (in.x[k] - ax);  // cross(b - a, x - a)
-    dmin = std::min(dmin, d[k]);
-    dmax = std::max(dmax, d[k]);
-  }
-  if (dmin >= 0.0) return StepResult::unchanged;
-  if (dmax < 0.0) return StepResult::empty;
   std::size_t o = 0;
   auto emit = [&](double x, double y, int label) {
     out.x[o] = x;
@@ -157,7 +149,23 @@ inline StepResult ring_clip(const Ring& in, double ax, double ay, double bx, dou
     dp = dr;
   }
   out.n = o;
-  return o < 3 ? StepResult::empty : StepResult::clipped;
+  return o;
+}
+
+inline StepResult ring_clip(const Ring& in, double ax, double ay, double bx, double by, int clip_label,
+                            Ring& out) {
+  const double abx = bx - ax, aby = by - ay;
+  const std::size_t m = in.n;
+  double d[kMaxStackVertices];
+  double dmin = std::numeric_limits<double>::infinity(), dmax = -dmin;
+  for (std::size_t k = 0; k < m; ++k) {
+    d[k] = abx * (in.y[k] - ay) - aby * (in.x[k] - ax);  // cross(b - a, x - a)
+    dmin = std::min(dmin, d[k]);
+    dmax = std::max(dmax, d[k]);
+  }
+  if (dmin >= 0.0) return StepResult::unchanged;
+  if (dmax < 0.0) return StepResult::empty;
+  return ring_clip_known(in, d, clip_label, out) < 3 ? StepResult::empty : StepResult::clipped;
 }
 
 /// Area, centroid, crossings, chord and normal of the overlap polygon, as in overlap(); the
@@ -370,36 +378,7 @@ NeighbourResult neighbour_overlap(std::span<const Vec2> Pi, std::span<const Vec2
   r0.n = m;
   {
     // The Sutherland–Hodgman step of ring_clip with the distances already known.
-    std::size_t o = 0;
-    const int clip_label = -static_cast<int>(j0) - 1;
-    double dp = d[m - 1];
-    for (std::size_t k = 0; k < m; ++k) {
-      const std::size_t kp = (k == 0) ? m - 1 : k - 1;
-      const double dr = d[k];
-      const int lab = r0.lab[kp];
-      auto emit = [&](double x, double y, int label) {
-        r1.x[o] = x;
-        r1.y[o] = y;
-        r1.lab[o] = label;
-        ++o;
-      };
-      if (dp >= 0.0) {
-        if (dr >= 0.0) {
-          emit(r0.x[kp], r0.y[kp], lab);
-        } else if (dp > 0.0) {
-          emit(r0.x[kp], r0.y[kp], lab);
-          const double sp = dp / (dp - dr);
-          emit(r0.x[kp] + sp * (r0.x[k] - r0.x[kp]), r0.y[kp] + sp * (r0.y[k] - r0.y[kp]), clip_label);
-        } else {
-          emit(r0.x[kp], r0.y[kp], clip_label);
-        }
-      } else if (dr > 0.0) {
-        const double sp = dp / (dp - dr);
-        emit(r0.x[kp] + sp * (r0.x[k] - r0.x[kp]), r0.y[kp] + sp * (r0.y[k] - r0.y[kp]), lab);
-      }
-      dp = dr;
-    }
-    r1.n = o;
+    const std::size_t o = ring_clip_known(r0, d, -static_cast<int>(j0) - 1, r1);
     if (o < 3) {
       out = Overlap{};
       return NeighbourResult::computed;

@@ -2,15 +2,12 @@
 // areas against CGAL's exact Boolean intersection, the chord normal against the area
 // gradient, and the rules for non-generic overlaps.
 #include "geometry/convex.hpp"
+#include "cgal_exact.hpp"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 
-#include <CGAL/Boolean_set_operations_2.h>
-#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
-#include <CGAL/Polygon_2.h>
-#include <CGAL/Polygon_with_holes_2.h>
 
 #include <algorithm>
 #include <cmath>
@@ -64,22 +61,7 @@ double clipped_area(const Poly& P, const Poly& Q) {
   return out.size() < 3 ? 0.0 : mass_properties(out).area;
 }
 
-using K = CGAL::Exact_predicates_exact_constructions_kernel;
-double exact_area(const Poly& P, const Poly& Q) {
-  auto to_cgal = [](const Poly& p) {
-    CGAL::Polygon_2<K> c;
-    for (const Vec2& v : p) c.push_back(K::Point_2(v.x(), v.y()));
-    return c;
-  };
-  std::vector<CGAL::Polygon_with_holes_2<K>> res;
-  CGAL::intersection(to_cgal(P), to_cgal(Q), std::back_inserter(res));
-  K::FT a = 0;
-  for (const auto& pwh : res) {
-    a += pwh.outer_boundary().area();
-    for (auto h = pwh.holes_begin(); h != pwh.holes_end(); ++h) a += h->area();
-  }
-  return CGAL::to_double(a);
-}
+double exact_area(const std::vector<Vec2>& P, const std::vector<Vec2>& Q) { return crackle::test::exact_intersection_area(P, Q); }
 
 // The pairs of the comparison: generic, shared edge (the two halves of a polygon cut by a
 // line, as Voronoi neighbours) exact and slightly pushed together, vertex on edge,

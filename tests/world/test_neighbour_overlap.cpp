@@ -3,10 +3,6 @@
 // CGAL's exact intersection, on the real cells of a specimen moved by random rigid motions.
 #include <gtest/gtest.h>
 
-#include <CGAL/Boolean_set_operations_2.h>
-#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
-#include <CGAL/Polygon_2.h>
-#include <CGAL/Polygon_with_holes_2.h>
 
 #include <cmath>
 #include <cstdio>
@@ -14,6 +10,7 @@
 #include <vector>
 
 #include "geometry/convex.hpp"
+#include "cgal_exact.hpp"
 #include "model/build.hpp"
 #include "scene/scene.hpp"
 
@@ -22,20 +19,7 @@ using geometry::Vec2;
 
 namespace {
 
-using K = CGAL::Exact_predicates_exact_constructions_kernel;
-
-double exact_area(const std::vector<Vec2>& P, const std::vector<Vec2>& Q) {
-  auto to_cgal = [](const std::vector<Vec2>& p) {
-    CGAL::Polygon_2<K> c;
-    for (const Vec2& v : p) c.push_back(K::Point_2(v.x(), v.y()));
-    return c;
-  };
-  std::vector<CGAL::Polygon_with_holes_2<K>> res;
-  CGAL::intersection(to_cgal(P), to_cgal(Q), std::back_inserter(res));
-  K::FT a = 0;
-  for (const auto& pwh : res) a += pwh.outer_boundary().area();
-  return CGAL::to_double(a);
-}
+double exact_area(const std::vector<Vec2>& P, const std::vector<Vec2>& Q) { return crackle::test::exact_intersection_area(P, Q); }
 
 /// Cell g moved rigidly: rotated by phi about its centroid and shifted by d.
 std::vector<Vec2> moved(const model::Specimen& sp, std::size_t g, const Vec2& d, double phi) {
