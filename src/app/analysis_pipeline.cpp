@@ -258,6 +258,9 @@ void flag_degenerate(FitRecord& f) {
     check("k", 1e-6, 1e6, "(shape → 0 or ∞)");
   } else if (mo == "offset_powerlaw") {
     check("mu", 0.0101, 9.99, "(at the search bound [0.01, 10])");
+    const double A = f.value("A");
+    if (std::isfinite(A) && A <= 0.0)
+      deg["A"] = fmt::format("A = {:.4g} (D does not fall with m: not the form B + A m^−μ, A > 0)", A);
   } else if (mo == "collapse") {
     check("f_tau", -19.5, 19.5, "(at the search bound ±20)");
     check("f_delta", 2e-3, 49.0, "(at the search bound (0.001, 50))");
@@ -268,11 +271,14 @@ void flag_degenerate(FitRecord& f) {
   if (f.observable == "damage_profile") {
     check("r0", 1e-4, 100.0, "(L_c units: beyond the bar or below one beam)");
     check("rho", -15.0, 15.0, "(runaway exponent)");
-    if (!deg.empty()) {  // no interior optimum: none of the parameters means anything
-      const std::string why = deg.begin().value().get<std::string>();
-      for (const auto& nm : f.names)
-        if (!deg.contains(nm)) deg[nm] = "fit degenerate (" + why + ")";
-    }
+  }
+  // Fits whose parameters only mean something together: with one at the edge there is no interior
+  // optimum, and none of them is a result (D(m) = B + A m^−μ, d(r), and a collapse without an α).
+  const bool joint = mo == "offset_powerlaw" || f.observable == "damage_profile" || (mo == "collapse" && deg.contains("alpha"));
+  if (joint && !deg.empty()) {
+    const std::string why = deg.begin().value().get<std::string>();
+    for (const auto& nm : f.names)
+      if (!deg.contains(nm)) deg[nm] = "fit degenerate (" + why + ")";
   }
   if (!deg.empty()) f.extra["degenerate"] = deg;
 }
