@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The one list of Debian packages crackle needs. README and .ci/run both call this.
+# The one list of Debian packages crackle needs. .ci/demo, .ci/test and .ci/run call this.
 # Usage: .ci/install-deps.sh   (uses sudo when not root)
 set -euo pipefail
 SUDO=""
@@ -21,5 +21,16 @@ PACKAGES=(
   # figures
   python3 python3-matplotlib python3-numpy fonts-dejavu-core
 )
+# Only what is missing: on a machine that has everything this is a quick check, so every entry
+# point (.ci/demo, .ci/test, .ci/run) can call it.
+missing=()
+for p in "${PACKAGES[@]}"; do
+  [ "$(dpkg-query -W -f='${db:Status-Status}' "$p" 2>/dev/null)" = installed ] || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#PACKAGES[@]} packages are installed"
+  exit 0
+fi
+echo "install-deps: installing ${#missing[@]} of ${#PACKAGES[@]} packages: ${missing[*]}"
 $SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${PACKAGES[@]}"
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
