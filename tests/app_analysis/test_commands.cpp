@@ -10,26 +10,15 @@
 #include <fstream>
 #include <sstream>
 
+#include "run_crackle.hpp"
 #include "synthetic_runs.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int code;
-  std::string output;
-};
-
-Result run(const std::string& args) {
-  const std::string cmd = std::string(CRACKLE_EXE) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), static_cast<int>(buf.size()), p)) out += buf.data();
-  const int status = pclose(p);
-  return {WEXITSTATUS(status), out};
-}
+using Result = ::crackle::test::CommandResult;
+Result run(const std::string& args) { return ::crackle::test::run_crackle(args); }
 
 fs::path temp_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("crackle_sweep_" + name);

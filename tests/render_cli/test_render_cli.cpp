@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "run_crackle.hpp"
 #include "io/vtk_read.hpp"
 #include "io/vtk_series.hpp"
 #include "model/build.hpp"
@@ -59,22 +60,9 @@ class TempDir {
   fs::path path_;
 };
 
-struct Result {
-  int code;
-  std::string output;
-};
-
-Result shell(const std::string& cmd) {
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  if (p == nullptr) return {-1, "popen failed"};
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), static_cast<int>(buf.size()), p) != nullptr) out += buf.data();
-  const int status = ::pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-Result crackle(const std::string& args) { return shell(std::string(CRACKLE_EXE) + " " + args); }
+using Result = ::crackle::test::CommandResult;
+Result shell(const std::string& cmd) { return ::crackle::test::run_shell(cmd); }
+Result crackle(const std::string& args) { return ::crackle::test::run_crackle(args); }
 
 std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
 
