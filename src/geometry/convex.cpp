@@ -107,6 +107,22 @@ AreaCentroid area_centroid(const std::vector<Vec2>& poly) {
 // output would be the input, rotated by one vertex) is skipped without copying, and one that
 // keeps nothing (all d < 0) ends the clipping. The emitted points and their labels are the
 // ones clip_step would emit.
+/// The contact normal from the chord s1–s2 of the two boundary crossings (|s2 − s1|² = best),
+/// oriented along the line of centres dij; with fewer than two crossings or a degenerate chord
+/// (nested polygon) the line of centres itself, the chord collapsed to the centroid.
+inline void set_normal(Overlap& o, double best, double area, const Vec2& dij) {
+  if (o.n_crossings >= 2 && best > 1e-18 * area) {
+    const Vec2 chord = o.s2 - o.s1;
+    o.normal = Vec2(chord.y(), -chord.x()) / std::sqrt(best);
+    if (o.normal.dot(dij) < 0.0) o.normal = -o.normal;
+  } else {
+    if (o.n_crossings >= 2) o.n_crossings = 1;
+    o.s1 = o.s2 = o.centroid;
+    const double d = dij.norm();
+    o.normal = d > 0.0 ? Vec2(dij / d) : Vec2(1.0, 0.0);
+  }
+}
+
 struct Ring {
   double x[kMaxStackVertices], y[kMaxStackVertices];
   int lab[kMaxStackVertices];
@@ -216,19 +232,11 @@ void finish_overlap(const double* x, const double* y, const int* lab, std::size_
       }
     }
   o.n_crossings = static_cast<int>(count);
-  const Vec2 dij = Rj - Ri;
-  if (count >= 2 && best > 1e-18 * o.area) {
+  if (count >= 2) {
     o.s1 = Vec2(x[ba], y[ba]);
     o.s2 = Vec2(x[bb], y[bb]);
-    const Vec2 chord = o.s2 - o.s1;
-    o.normal = Vec2(chord.y(), -chord.x()) / std::sqrt(best);
-    if (o.normal.dot(dij) < 0.0) o.normal = -o.normal;
-  } else {
-    if (count >= 2) o.n_crossings = 1;
-    o.s1 = o.s2 = o.centroid;
-    const double d = dij.norm();
-    o.normal = d > 0.0 ? Vec2(dij / d) : Vec2(1.0, 0.0);
   }
+  set_normal(o, best, o.area, Rj - Ri);
 }
 
 Overlap overlap_vectors(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const Vec2& Ri,
@@ -456,18 +464,7 @@ Overlap overlap_vectors(std::span<const Vec2> Pi, std::span<const Vec2> Pj, cons
     }
   }
   o.n_crossings = count;
-  const Vec2 dij = Rj - Ri;
-  if (count >= 2 && best > 1e-18 * mp.area) {
-    const Vec2 chord = o.s2 - o.s1;
-    o.normal = Vec2(chord.y(), -chord.x()) / std::sqrt(best);
-    if (o.normal.dot(dij) < 0.0) o.normal = -o.normal;
-  } else {
-    // Fallback (nested polygon or degenerate chord): the line of centres.
-    if (count >= 2) o.n_crossings = 1;
-    o.s1 = o.s2 = o.centroid;
-    const double d = dij.norm();
-    o.normal = d > 0.0 ? Vec2(dij / d) : Vec2(1.0, 0.0);
-  }
+  set_normal(o, best, mp.area, Rj - Ri);
   return o;
 }
 }  // namespace
