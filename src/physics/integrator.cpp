@@ -9,7 +9,7 @@ namespace {
 
 constexpr int kValues = 6;
 // Below this many degrees of freedom the loops run on one thread (a fork/join costs more).
-constexpr std::size_t kParallelDofs = 3 * 4096;
+constexpr std::size_t kParallelDofs = 3 * 512;
 
 class Gear final : public Integrator {
  public:

@@ -20,7 +20,7 @@ constexpr double kInfMass = std::numeric_limits<double>::infinity();
 // the threshold scales with the specimen (min_area_ = kMinOverlapArea · cell_size²).
 constexpr double kMinOverlapArea = 1e-10;
 // Loops shorter than this run on one thread: a fork/join costs more than it saves.
-constexpr std::size_t kParallelMin = 4096;
+constexpr std::size_t kParallelMin = 512;
 
 using Clock = std::chrono::steady_clock;
 
@@ -30,7 +30,10 @@ double radius_of(std::span<const Vec2> local) {
   return r;
 }
 
-constexpr std::size_t kBlock = 1024;  // slots per partial sum (fixed: thread-count independent)
+constexpr std::size_t kBlock = 256;  // slots per partial sum (fixed: thread-count independent)
+// Work of one computed overlap relative to one candidate pair that exits early (measured: an
+// overlap with its force ≈ 100 ns, a certified-separated or box-rejected pair ≈ 10 ns).
+constexpr double kOverlapCost = 10.0;
 
 std::size_t blocks_of(std::size_t m) { return (m + kBlock - 1) / kBlock; }
 
@@ -353,7 +356,7 @@ template <class Ends>
 void World::Pushes::layout(std::size_t n_grains, std::size_t m, Ends ends) {
   on_i.assign(m, Push{0.0, 0.0, 0.0});
   on_j.assign(m, Push{0.0, 0.0, 0.0});
-  pos_j.resize(m);
+  j_slot.resize(m);
   i_start.assign(n_grains + 1, 0);
   j_start.assign(n_grains + 1, 0);
   for (std::size_t s = 0; s < m; ++s) {
@@ -366,7 +369,7 @@ void World::Pushes::layout(std::size_t n_grains, std::size_t m, Ends ends) {
     j_start[g + 1] += j_start[g];
   }
   std::vector<std::uint32_t> fill(j_start.begin(), j_start.end() - 1);
-  for (std::size_t s = 0; s < m; ++s) pos_j[s] = fill[ends(s).second]++;
+  for (std::size_t s = 0; s < m; ++s) j_slot[fill[ends(s).second]++] = static_cast<std::uint32_t>(s);
 }
 
 void World::rebuild_beam_slots() {
@@ -573,7 +576,7 @@ void World::phase_beams() {
         r = beam_force_e0<false>(xi, xj, pos_[3 * i + 2], pos_[3 * j + 2], bs.rest, bs.e0);
       }
       beam_push_.on_i[s] = Push{r.f_i.x(), r.f_i.y(), r.m_i};
-      beam_push_.on_j[beam_push_.pos_j[s]] = Push{r.f_j.x(), r.f_j.y(), r.m_j};
+      beam_push_.on_j[s] = Push{r.f_j.x(), r.f_j.y(), r.m_j};
       u += r.energy;
       p += r.power;
     }
@@ -594,8 +597,42 @@ void World::phase_contacts() {
   const std::size_t m = pairs_.size();
   const std::size_t nblk = blocks_of(m);
   partial_.resize(std::max(partial_.size(), nblk));
-#pragma omp parallel for schedule(dynamic, 1) if (m > kParallelMin)
-  for (std::size_t blk = 0; blk < nblk; ++blk) {
+  // Each thread takes one contiguous range of blocks (the grains it touches stay in its cache,
+  // as in the grain-parallel phases), the ranges balanced by the work of the last step: a
+  // block costs about its pairs plus kOverlapCost per overlap it computed (a bent bar overlaps
+  // on its compressed side). Only the split depends on the thread count, never the results.
+  int nt = 1;
+#ifdef _OPENMP
+  if (m > kParallelMin) nt = std::max(1, omp_get_max_threads());
+#endif
+  if (contact_work_.size() != nblk) contact_work_.assign(nblk, 0);
+  split_.assign(static_cast<std::size_t>(nt) + 1, nblk);
+  split_[0] = 0;
+  {
+    auto cost = [&](std::size_t blk) {
+      return static_cast<double>(std::min(m, (blk + 1) * kBlock) - blk * kBlock) +
+             kOverlapCost * static_cast<double>(contact_work_[blk]);
+    };
+    double total = 0.0;
+    for (std::size_t blk = 0; blk < nblk; ++blk) total += cost(blk);
+    double acc = 0.0;
+    std::size_t t = 1;
+    for (std::size_t blk = 0; blk < nblk && t < static_cast<std::size_t>(nt); ++blk) {
+      acc += cost(blk);
+      while (t < static_cast<std::size_t>(nt) && acc >= total * static_cast<double>(t) / nt) split_[t++] = blk + 1;
+    }
+  }
+#pragma omp parallel num_threads(nt) if (nt > 1)
+  {
+#ifdef _OPENMP
+  // Should the runtime give fewer threads than asked for, the ones it gives take every range.
+  const auto tid = static_cast<std::size_t>(omp_get_thread_num());
+  const auto got = static_cast<std::size_t>(omp_get_num_threads());
+#else
+  const std::size_t tid = 0, got = 1;
+#endif
+  for (std::size_t range = tid; range < static_cast<std::size_t>(nt); range += got)
+  for (std::size_t blk = split_[range]; blk < split_[range + 1]; ++blk) {
     Partial part;
     const std::size_t end = std::min(m, (blk + 1) * kBlock);
     for (std::size_t s = blk * kBlock; s < end; ++s) {
@@ -603,7 +640,7 @@ void World::phase_contacts() {
       const std::uint32_t i = pr.i, j = pr.j;
       // No force unless a contact is found below.
       pair_push_.on_i[s] = Push{0.0, 0.0, 0.0};
-      pair_push_.on_j[pair_push_.pos_j[s]] = Push{0.0, 0.0, 0.0};
+      pair_push_.on_j[s] = Push{0.0, 0.0, 0.0};
       const auto pi = polygon(i);
       const auto pj = polygon(j);
       const Vec2 Ri{pos_[3 * i], pos_[3 * i + 1]}, Rj{pos_[3 * j], pos_[3 * j + 1]};
@@ -641,7 +678,7 @@ void World::phase_contacts() {
       const ContactForce f = contact_force_scaled<Damping, Friction>(o, bi, bj, grain_contact_, pr.damp_scale);
       // The serial scatter this replaces did force_i -= f_j: the same as adding -f_j.
       pair_push_.on_i[s] = Push{-f.f_j.x(), -f.f_j.y(), f.tau_i};
-      pair_push_.on_j[pair_push_.pos_j[s]] = Push{f.f_j.x(), f.f_j.y(), f.tau_j};
+      pair_push_.on_j[s] = Push{f.f_j.x(), f.f_j.y(), f.tau_j};
       // Powers at the contact point: elastic part into the "spring", damping parts dissipated.
       part.a += -f.fn_elastic * f.vn;
       part.b += -(f.fn_damping * f.vn + f.ft * f.vt);
@@ -651,7 +688,9 @@ void World::phase_contacts() {
       part.max_area = std::max(part.max_area, o.area);
     }
     partial_[blk] = part;
+    contact_work_[blk] = part.evaluated;
   }
+  }  // omp parallel
   double pe = 0.0, pd = 0.0;
   for (std::size_t blk = 0; blk < nblk; ++blk) {
     const Partial& part = partial_[blk];
@@ -674,9 +713,10 @@ void World::phase_sum_forces() {
     double fx = 0.0, fy = 0.0, m = 0.0;
     auto add = [&](const Pushes& p) {
       for (std::uint32_t e = p.j_start[g]; e < p.j_start[g + 1]; ++e) {
-        fx += p.on_j[e].fx;
-        fy += p.on_j[e].fy;
-        m += p.on_j[e].m;
+        const Push& q = p.on_j[p.j_slot[e]];
+        fx += q.fx;
+        fy += q.fy;
+        m += q.m;
       }
       for (std::uint32_t e = p.i_start[g]; e < p.i_start[g + 1]; ++e) {
         fx += p.on_i[e].fx;

@@ -193,16 +193,18 @@ class World {
   struct Push {
     double fx, fy, m;
   };
-  /// The items' pushes, laid out so that each grain sums its own in ascending item order with
-  /// two sequential reads — the order of a serial scatter over the items, so the sums are the
-  /// same bit for bit whatever the thread count. Items are sorted by (i, j): for grain g the
-  /// items where g is j (i < g) come first, sorted by i, then those where g is i, which are
-  /// contiguous. on_i[s] is item s's push on its i; on_j[pos_j[s]] its push on j, sorted by
-  /// (j, i); i_start/j_start index both per grain (CSR). An item that exerts no force pushes
-  /// zeros, which leave a sum that starts at +0 unchanged bit for bit.
+  /// The items' pushes, laid out so that each grain sums its own in ascending item order —
+  /// the order of a serial scatter over the items, so the sums are the same bit for bit
+  /// whatever the thread count. Items are sorted by (i, j): for grain g the items where g is j
+  /// (i < g) come first, sorted by i, then those where g is i, which are contiguous. on_i[s]
+  /// and on_j[s] are item s's pushes on its i and on its j, both written in item order (a
+  /// thread writes only the cache lines of its own items: no false sharing); j_slot lists the
+  /// items sorted by (j, i), so that grain g reads its j-pushes at on_j[j_slot[e]] for e in
+  /// j_start[g] … j_start[g + 1]. An item that exerts no force pushes zeros, which leave a sum
+  /// that starts at +0 unchanged bit for bit.
   struct Pushes {
     std::vector<Push> on_i, on_j;
-    std::vector<std::uint32_t> pos_j, i_start, j_start;
+    std::vector<std::uint32_t> j_slot, i_start, j_start;
     template <class Ends> void layout(std::size_t n_grains, std::size_t m, Ends ends);
   };
   Pushes beam_push_;
@@ -227,6 +229,8 @@ class World {
     std::uint64_t evaluated = 0, multi = 0, no_chord = 0;
   };
   std::vector<Partial> partial_;
+  std::vector<std::uint64_t> contact_work_;  // per block of pairs: overlaps computed last step
+  std::vector<std::size_t> split_;           // per thread: first block of its contact range
   std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> adj_;  // grain -> (nbr, beam)
   std::vector<double> ref_pos_;  // positions at the last rebuild
   double ref_plate_disp_ = 0.0;
