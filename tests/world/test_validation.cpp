@@ -16,6 +16,9 @@
 #include "model/build.hpp"
 #include "physics/world.hpp"
 #include "scene/scene.hpp"
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 using namespace crackle;
 using geometry::Vec2;
@@ -284,47 +287,72 @@ TEST(Validation, GeometricSimilarityKeepsTheElasticSlope) {
 
 TEST(Validation, EventLogAndFinalStateHashIsTheSameOnOneAndTwoThreads) {
   // A bar of 100 × 45 polygons (4500 grains, ~13000 beams, ~23000 candidate pairs): every
-  // parallel loop of the step splits (they run serially below 4096 items). Weak thresholds
+  // parallel loop of the step splits (they run serially below 512 items). Weak thresholds
   // and a fast plate make beams break within the run. The hash covers every break record
   // and the final positions and velocities, bit for bit. It is printed, not stored: a stored
   // value would pin the libm of one platform (the large-angle fallbacks of fast_math.hpp).
-  auto run = [](int threads) {
+  auto run = [](int threads, bool nested = false) {
     auto def = scene::parse_scene(
         "", "test",
         {"specimen.length=100", "specimen.height=45", "specimen.seed=11", "breaking.seed=3", "plates.side=4",
          "plates.support_inset=2", "plates.speed=0.5", "breaking.lambda_eps=100", "breaking.lambda_theta=0.02",
          "breaking.m=2", "run.max_steps=300", "run.threads=" + std::to_string(threads)});
     const auto sp = model::build_specimen(def);
-    physics::World w(sp, def);
-    // Small seeded velocities (rotations beyond the 0.02° thresholds within a few steps).
-    for (std::size_t g = 0; g < sp.grains.size(); ++g) {
-      const double u = std::sin(12.9898 * static_cast<double>(g)) * 43758.5453;
-      const double r = u - std::floor(u) - 0.5;
-      w.set_grain_state(g, sp.grains[g].centroid, 0.0, {3e-3 * r, -3e-3 * r}, 6e-3 * r);
+    std::uint64_t hash = 0;
+    std::size_t events = 0;
+    auto body = [&] {
+      physics::World w(sp, def);
+      // Small seeded velocities (rotations beyond the 0.02° thresholds within a few steps).
+      for (std::size_t g = 0; g < sp.grains.size(); ++g) {
+        const double u = std::sin(12.9898 * static_cast<double>(g)) * 43758.5453;
+        const double r = u - std::floor(u) - 0.5;
+        w.set_grain_state(g, sp.grains[g].centroid, 0.0, {3e-3 * r, -3e-3 * r}, 6e-3 * r);
+      }
+      while (!w.finished()) w.step();
+      Fnv h;
+      for (const auto& e : w.events()) {
+        h.add(e.step);
+        h.add(e.beam);
+        h.add(e.eps);
+        h.add(e.theta1);
+        h.add(e.theta2);
+        h.add(e.energy);
+      }
+      for (double q : w.positions()) h.add(q);
+      for (double q : w.velocities()) h.add(q);
+      const auto e = w.energy();
+      h.add(e.plate_work);
+      h.add(e.dissipated);
+      hash = h.h;
+      events = w.events().size();
+    };
+    if (nested) {
+#ifdef _OPENMP
+      // Inside a parallel region with nesting off the runtime gives every region of the World
+      // one thread although two are asked for: the contacts phase must still do all its work.
+      const int levels = omp_get_max_active_levels();
+      omp_set_max_active_levels(1);
+#pragma omp parallel num_threads(2)
+#pragma omp single
+      body();
+      omp_set_max_active_levels(levels);
+#else
+      body();
+#endif
+    } else {
+      body();
     }
-    while (!w.finished()) w.step();
-    Fnv h;
-    for (const auto& e : w.events()) {
-      h.add(e.step);
-      h.add(e.beam);
-      h.add(e.eps);
-      h.add(e.theta1);
-      h.add(e.theta2);
-      h.add(e.energy);
-    }
-    for (double q : w.positions()) h.add(q);
-    for (double q : w.velocities()) h.add(q);
-    const auto e = w.energy();
-    h.add(e.plate_work);
-    h.add(e.dissipated);
-    return std::make_tuple(h.h, w.events().size(), sp.grains.size());
+    return std::make_tuple(hash, events, sp.grains.size());
   };
   const auto [h1, n1, g1] = run(1);
   const auto [h2, n2, g2] = run(2);
+  const auto [h3, n3, g3] = run(2, true);
   EXPECT_GT(g1, 4096u);
   EXPECT_GT(n1, 0u) << "the run must break beams for the event log to be tested";
   EXPECT_EQ(n1, n2);
   EXPECT_EQ(h1, h2);
+  EXPECT_EQ(n1, n3) << "fewer threads than asked for (nested region)";
+  EXPECT_EQ(h1, h3) << "fewer threads than asked for (nested region)";
   RecordProperty("hash", std::to_string(h1));
   RecordProperty("events", std::to_string(n1));
 }
