@@ -31,9 +31,6 @@ double radius_of(std::span<const Vec2> local) {
 }
 
 constexpr std::size_t kBlock = 256;  // slots per partial sum (fixed: thread-count independent)
-// Work of one computed overlap relative to one candidate pair that exits early (measured: an
-// overlap with its force ≈ 100 ns, a certified-separated or box-rejected pair ≈ 10 ns).
-constexpr double kOverlapCost = 10.0;
 
 std::size_t blocks_of(std::size_t m) { return (m + kBlock - 1) / kBlock; }
 
@@ -598,27 +595,24 @@ void World::phase_contacts() {
   const std::size_t nblk = blocks_of(m);
   partial_.resize(std::max(partial_.size(), nblk));
   // Each thread takes one contiguous range of blocks (the grains it touches stay in its cache,
-  // as in the grain-parallel phases), the ranges balanced by the work of the last step: a
-  // block costs about its pairs plus kOverlapCost per overlap it computed (a bent bar overlaps
-  // on its compressed side). Only the split depends on the thread count, never the results.
+  // as in the grain-parallel phases), the ranges balanced by the time each block took in the
+  // last step (a bent bar overlaps on its compressed side, the plates' neighbourhood differs:
+  // equal pair counts are not equal work). After a rebuild of the pair list every block counts
+  // as equal. Only the split depends on the thread count and on timing, never the results.
   int nt = 1;
 #ifdef _OPENMP
   if (m > kParallelMin) nt = std::max(1, omp_get_max_threads());
 #endif
-  if (contact_work_.size() != nblk) contact_work_.assign(nblk, 0);
+  if (contact_work_.size() != nblk) contact_work_.assign(nblk, 1.0);
   split_.assign(static_cast<std::size_t>(nt) + 1, nblk);
   split_[0] = 0;
   {
-    auto cost = [&](std::size_t blk) {
-      return static_cast<double>(std::min(m, (blk + 1) * kBlock) - blk * kBlock) +
-             kOverlapCost * static_cast<double>(contact_work_[blk]);
-    };
     double total = 0.0;
-    for (std::size_t blk = 0; blk < nblk; ++blk) total += cost(blk);
+    for (std::size_t blk = 0; blk < nblk; ++blk) total += contact_work_[blk];
     double acc = 0.0;
     std::size_t t = 1;
     for (std::size_t blk = 0; blk < nblk && t < static_cast<std::size_t>(nt); ++blk) {
-      acc += cost(blk);
+      acc += contact_work_[blk];
       while (t < static_cast<std::size_t>(nt) && acc >= total * static_cast<double>(t) / nt) split_[t++] = blk + 1;
     }
   }
@@ -633,6 +627,7 @@ void World::phase_contacts() {
 #endif
   for (std::size_t range = tid; range < static_cast<std::size_t>(nt); range += got)
   for (std::size_t blk = split_[range]; blk < split_[range + 1]; ++blk) {
+    const auto t_blk = Clock::now();
     Partial part;
     const std::size_t end = std::min(m, (blk + 1) * kBlock);
     for (std::size_t s = blk * kBlock; s < end; ++s) {
@@ -688,7 +683,7 @@ void World::phase_contacts() {
       part.max_area = std::max(part.max_area, o.area);
     }
     partial_[blk] = part;
-    contact_work_[blk] = part.evaluated;
+    contact_work_[blk] = std::chrono::duration<double>(Clock::now() - t_blk).count();
   }
   }  // omp parallel
   double pe = 0.0, pd = 0.0;

@@ -229,8 +229,8 @@ class World {
     std::uint64_t evaluated = 0, multi = 0, no_chord = 0;
   };
   std::vector<Partial> partial_;
-  std::vector<std::uint64_t> contact_work_;  // per block of pairs: overlaps computed last step
-  std::vector<std::size_t> split_;           // per thread: first block of its contact range
+  std::vector<double> contact_work_;  // per block of pairs: its time in the last step [s]
+  std::vector<std::size_t> split_;    // per thread: first block of its contact range
   std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> adj_;  // grain -> (nbr, beam)
   std::vector<double> ref_pos_;  // positions at the last rebuild
   double ref_plate_disp_ = 0.0;
