@@ -597,8 +597,9 @@ void World::phase_contacts() {
   // Each thread takes one contiguous range of blocks (the grains it touches stay in its cache,
   // as in the grain-parallel phases), the ranges balanced by the time each block took in the
   // last step (a bent bar overlaps on its compressed side, the plates' neighbourhood differs:
-  // equal pair counts are not equal work). After a rebuild of the pair list every block counts
-  // as equal. Only the split depends on the thread count and on timing, never the results.
+  // equal pair counts are not equal work). When a rebuild changes the number of blocks, every
+  // block counts as equal until it has been timed. Only the split depends on the thread count
+  // and on timing, never the results.
   int nt = 1;
 #ifdef _OPENMP
   if (m > kParallelMin) nt = std::max(1, omp_get_max_threads());
