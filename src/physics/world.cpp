@@ -599,7 +599,7 @@ void World::phase_contacts() {
   // last step (a bent bar overlaps on its compressed side, the plates' neighbourhood differs:
   // equal pair counts are not equal work). When a rebuild changes the number of blocks, every
   // block counts as equal until it has been timed. Only the split depends on the thread count
-  // and on timing, never the results.
+  // and on timing, never the results. One thread needs no split and times nothing.
   int nt = 1;
 #ifdef _OPENMP
   if (m > kParallelMin) nt = std::max(1, omp_get_max_threads());
@@ -628,7 +628,7 @@ void World::phase_contacts() {
 #endif
   for (std::size_t range = tid; range < static_cast<std::size_t>(nt); range += got)
   for (std::size_t blk = split_[range]; blk < split_[range + 1]; ++blk) {
-    const auto t_blk = Clock::now();
+    const auto t_blk = nt > 1 ? Clock::now() : Clock::time_point{};
     Partial part;
     const std::size_t end = std::min(m, (blk + 1) * kBlock);
     for (std::size_t s = blk * kBlock; s < end; ++s) {
@@ -684,7 +684,7 @@ void World::phase_contacts() {
       part.max_area = std::max(part.max_area, o.area);
     }
     partial_[blk] = part;
-    contact_work_[blk] = std::chrono::duration<double>(Clock::now() - t_blk).count();
+    if (nt > 1) contact_work_[blk] = std::chrono::duration<double>(Clock::now() - t_blk).count();
   }
   }  // omp parallel
   double pe = 0.0, pd = 0.0;
