@@ -100,13 +100,6 @@ AreaCentroid area_centroid(const std::vector<Vec2>& poly) {
   return {0.5 * a2, o + sum / (3.0 * a2)};
 }
 
-// ---- allocation-free overlap --------------------------------------------------------------
-//
-// The same Sutherland–Hodgman step as clip_step<true>, on fixed arrays: the signed distances
-// of all vertices are computed first, so that a step which cuts nothing (all d ≥ 0: the
-// output would be the input, rotated by one vertex) is skipped without copying, and one that
-// keeps nothing (all d < 0) ends the clipping. The emitted points and their labels are the
-// ones clip_step would emit.
 /// The contact normal from the chord s1–s2 of the two boundary crossings (|s2 − s1|² = best),
 /// oriented along the line of centres dij; with fewer than two crossings or a degenerate chord
 /// (nested polygon) the line of centres itself, the chord collapsed to the centroid.
@@ -123,6 +116,13 @@ inline void set_normal(Overlap& o, double best, double area, const Vec2& dij) {
   }
 }
 
+// ---- allocation-free overlap --------------------------------------------------------------
+//
+// The same Sutherland–Hodgman step as clip_step<true>, on fixed arrays: the signed distances
+// of all vertices are computed first, so that a step which cuts nothing (all d ≥ 0: the
+// output would be the input, rotated by one vertex) is skipped without copying, and one that
+// keeps nothing (all d < 0) ends the clipping. The emitted points and their labels are the
+// ones clip_step would emit.
 struct Ring {
   double x[kMaxStackVertices], y[kMaxStackVertices];
   int lab[kMaxStackVertices];
