@@ -102,3 +102,101 @@ TEST(NeighbourOverlap, AgreesWithTheClipperAndWithExactAreas) {
   std::snprintf(buf, sizeof buf, "%.3e", worst_exact);
   RecordProperty("worst_area_vs_exact", buf);
 }
+
+// The branch-free kernel (neighbour_chain + chain_overlaps + chain_overlap), four lanes per
+// vector, on the same motions: its certificate tests return what neighbour_overlap returns;
+// where it computes, area and crossings agree with the clipper and with CGAL's exact area, and
+// the cases it hands back (false) are only those with other than two crossings.
+TEST(NeighbourOverlap, BranchFreeKernelAgreesWithTheClipper) {
+  auto def = scene::parse_scene("", "test", {"specimen.length=16", "specimen.height=8", "specimen.seed=4", "plates.side=2", "plates.support_inset=1"});
+  const auto sp = model::build_specimen(def);
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  struct Case {
+    std::vector<Vec2> Pi, Pj;
+    Vec2 Ri, Rj;
+    geometry::Overlap ref;
+  };
+  std::vector<Case> batch;
+  static geometry::ChainLanes lanes;
+  int compared = 0, valid = 0, handed_back = 0, invalid = 0;
+  double worst_area = 0.0, worst_exact = 0.0, worst_centroid = 0.0, worst_normal = 0.0;
+  for (const auto& b : sp.beams) {
+    const auto Pi0 = sp.initial_polygon(b.i), Pj0 = sp.initial_polygon(b.j);
+    const std::int32_t ia = vertex_at(Pi0, b.edge_a), ib = vertex_at(Pi0, b.edge_b);
+    const std::int32_t ja = vertex_at(Pj0, b.edge_a), jb = vertex_at(Pj0, b.edge_b);
+    if (ia < 0 || ib < 0 || ja < 0 || jb < 0) continue;
+    const auto ni = static_cast<std::int32_t>(Pi0.size()), nj = static_cast<std::int32_t>(Pj0.size());
+    const std::int32_t i0 = (ia + 1) % ni == ib ? ia : ib, j0 = (ja + 1) % nj == jb ? ja : jb;
+    const auto cert = geometry::shared_edge_certificate(Pi0, Pj0, i0, j0);
+    if (cert.i0 < 0) continue;
+    for (int trial = 0; trial < 40; ++trial) {
+      const double scale = std::pow(10.0, -4.0 + 2.7 * (0.5 + 0.5 * u(rng)));
+      const double phi_i = scale * u(rng), phi_j = scale * u(rng);
+      Case c{moved(sp, b.i, scale * Vec2(u(rng), u(rng)), phi_i), moved(sp, b.j, scale * Vec2(u(rng), u(rng)), phi_j),
+             sp.grains[b.i].centroid, sp.grains[b.j].centroid, {}};
+      const auto res = geometry::neighbour_overlap(c.Pi, c.Pj, c.Ri, c.Rj, phi_i - phi_j, cert, 1e-10, c.ref);
+      const auto l = batch.size();
+      const auto res_chain = geometry::neighbour_chain(c.Pi, c.Pj, phi_i - phi_j, cert, lanes, l);
+      ASSERT_EQ(static_cast<int>(res_chain), static_cast<int>(res));
+      if (res != geometry::NeighbourResult::computed) continue;
+      // The lane's origin: P_i[i0].
+      c.Pi.insert(c.Pi.begin(), c.Pi[static_cast<std::size_t>(i0)]);
+      batch.push_back(std::move(c));
+      if (batch.size() < geometry::ChainLanes::W - static_cast<std::size_t>(trial % 3)) continue;
+      geometry::chain_overlaps(lanes, batch.size());
+      for (std::size_t k = 0; k < batch.size(); ++k) {
+        Case& cs = batch[k];
+        const Vec2 origin = cs.Pi.front();
+        cs.Pi.erase(cs.Pi.begin());
+        geometry::Overlap o;
+        ++compared;
+        if (!geometry::chain_overlap(lanes, k, origin, cs.Ri, cs.Rj, 1e-10, o)) {
+          ++handed_back;
+          ASSERT_TRUE(cs.ref.valid);
+          ASSERT_NE(cs.ref.n_crossings, 2) << "a two-crossing overlap handed back";
+          continue;
+        }
+        ASSERT_EQ(o.valid, cs.ref.valid) << o.area << " " << cs.ref.area;
+        if (!o.valid) {
+          ++invalid;
+          continue;
+        }
+        ++valid;
+        const double ex = exact_area(cs.Pi, cs.Pj);
+        const double tol = 1e-12 * std::max(1.0, cs.Ri.norm() * cs.Ri.norm());
+        worst_area = std::max(worst_area, std::abs(o.area - cs.ref.area));
+        worst_exact = std::max(worst_exact, std::abs(o.area - ex));
+        ASSERT_NEAR(o.area, cs.ref.area, tol);
+        ASSERT_NEAR(o.area, ex, tol);
+        ASSERT_EQ(o.n_crossings, cs.ref.n_crossings);
+        // The contour is closed up to the round-off of the crossings, computed once on each
+        // chain (≈ 1e-16 l_p apart at |x - origin| ≈ 1 l_p): the centroid moves by ≈ that gap
+        // times l_p over the area, the normal by the gap over the chord.
+        const double dc = (o.centroid - cs.ref.centroid).norm(), dn = (o.normal - cs.ref.normal).norm();
+        worst_centroid = std::max(worst_centroid, dc * o.area);
+        worst_normal = std::max(worst_normal, dn);
+        ASSERT_LT(dc, 1e-10 + 1e-14 / o.area);
+        ASSERT_LT(dn, 1e-9 + 1e-12 / std::sqrt(o.area));
+        // The same two crossings, in either order.
+        ASSERT_LT(std::min((o.s1 - cs.ref.s1).norm() + (o.s2 - cs.ref.s2).norm(),
+                           (o.s1 - cs.ref.s2).norm() + (o.s2 - cs.ref.s1).norm()), 1e-12);
+      }
+      batch.clear();
+    }
+  }
+  EXPECT_GT(valid, 1000);
+  EXPECT_GT(invalid, 10);
+  EXPECT_LT(handed_back, compared / 50) << "the kernel computes nearly every overlap itself";
+  RecordProperty("compared", compared);
+  RecordProperty("handed_back", handed_back);
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.3e", worst_area);
+  RecordProperty("worst_area_vs_clipper", buf);
+  std::snprintf(buf, sizeof buf, "%.3e", worst_exact);
+  RecordProperty("worst_area_vs_exact", buf);
+  std::snprintf(buf, sizeof buf, "%.3e", worst_centroid);
+  RecordProperty("worst_centroid_times_area", buf);
+  std::snprintf(buf, sizeof buf, "%.3e", worst_normal);
+  RecordProperty("worst_normal", buf);
+}
