@@ -505,6 +505,13 @@ struct Sums {
     s2y = sel(second, y, s2y);
     n += keep(f, splat(1.0));
   }
+  /// Edge p → q of the contour, in lanes `on`.
+  inline void edge(M on, V px, V py, V qx, V qy) {
+    const V c = keep(on, px * qy - py * qx);
+    a2 += c;
+    mx += (px + qx) * c;
+    my += (py + qy) * c;
+  }
   /// The part of edge a → b inside three half-planes (d values at a and at b).
   inline void piece(V ax, V ay, V bx, V by, V da0, V db0, V da1, V db1, V da2, V db2) {
     V lo = splat(0.0), hi = splat(1.0);
@@ -513,14 +520,14 @@ struct Sums {
     constrain(da1, db1, lo, hi, out);
     constrain(da2, db2, lo, hi, out);
     const V ex = bx - ax, ey = by - ay;
-    const V px = ax + lo * ex, py = ay + lo * ey, qx = ax + hi * ex, qy = ay + hi * ey;
+    // An unclipped end is the vertex itself, so that consecutive parts meet exactly.
+    const M lo_cut = lt(splat(0.0), lo), hi_cut = lt(hi, splat(1.0));
+    const V px = sel(lo_cut, ax + lo * ex, ax), py = sel(lo_cut, ay + lo * ey, ay);
+    const V qx = sel(hi_cut, ax + hi * ex, bx), qy = sel(hi_cut, ay + hi * ey, by);
     const M live = but_not(lt(lo, hi), out);
-    const V c = keep(live, px * qy - py * qx);
-    a2 += c;
-    mx += (px + qx) * c;
-    my += (py + qy) * c;
-    crossing(both(live, lt(splat(0.0), lo)), px, py);
-    crossing(both(live, lt(hi, splat(1.0))), qx, qy);
+    edge(live, px, py, qx, qy);
+    crossing(both(live, lo_cut), px, py);
+    crossing(both(live, hi_cut), qx, qy);
   }
 };
 }  // namespace
@@ -539,35 +546,45 @@ void chain_overlaps(ChainLanes& L, std::size_t n) {
     const V fa2x = a3x - a2x, fa2y = a3y - a2y;
     const V fb0x = b1x - b0x, fb0y = b1y - b0y, fb1x = b2x - b1x, fb1y = b2y - b1y;
     const V fb2x = b3x - b2x, fb2y = b3y - b2y;
-    // d of i's vertices against j's three edge lines (dA<line><vertex>), and the reverse.
+    // d of i's vertices against j's three edge lines (dA<line><vertex>).
     const V dA00 = side(b0x, b0y, fb0x, fb0y, a0x, a0y), dA01 = side(b0x, b0y, fb0x, fb0y, a1x, a1y);
     const V dA02 = side(b0x, b0y, fb0x, fb0y, a2x, a2y), dA03 = side(b0x, b0y, fb0x, fb0y, a3x, a3y);
     const V dA10 = side(b1x, b1y, fb1x, fb1y, a0x, a0y), dA11 = side(b1x, b1y, fb1x, fb1y, a1x, a1y);
     const V dA12 = side(b1x, b1y, fb1x, fb1y, a2x, a2y), dA13 = side(b1x, b1y, fb1x, fb1y, a3x, a3y);
     const V dA20 = side(b2x, b2y, fb2x, fb2y, a0x, a0y), dA21 = side(b2x, b2y, fb2x, fb2y, a1x, a1y);
     const V dA22 = side(b2x, b2y, fb2x, fb2y, a2x, a2y), dA23 = side(b2x, b2y, fb2x, fb2y, a3x, a3y);
-    const V dB00 = side(a0x, a0y, fa0x, fa0y, b0x, b0y), dB01 = side(a0x, a0y, fa0x, fa0y, b1x, b1y);
-    const V dB02 = side(a0x, a0y, fa0x, fa0y, b2x, b2y), dB03 = side(a0x, a0y, fa0x, fa0y, b3x, b3y);
-    const V dB10 = side(a1x, a1y, fa1x, fa1y, b0x, b0y), dB11 = side(a1x, a1y, fa1x, fa1y, b1x, b1y);
-    const V dB12 = side(a1x, a1y, fa1x, fa1y, b2x, b2y), dB13 = side(a1x, a1y, fa1x, fa1y, b3x, b3y);
-    const V dB20 = side(a2x, a2y, fa2x, fa2y, b0x, b0y), dB21 = side(a2x, a2y, fa2x, fa2y, b1x, b1y);
-    const V dB22 = side(a2x, a2y, fa2x, fa2y, b2x, b2y), dB23 = side(a2x, a2y, fa2x, fa2y, b3x, b3y);
-    Sums si, sj;
-    si.piece(a0x, a0y, a1x, a1y, dA00, dA01, dA10, dA11, dA20, dA21);
-    si.piece(a1x, a1y, a2x, a2y, dA01, dA02, dA11, dA12, dA21, dA22);
-    si.piece(a2x, a2y, a3x, a3y, dA02, dA03, dA12, dA13, dA22, dA23);
-    sj.piece(b0x, b0y, b1x, b1y, dB00, dB01, dB10, dB11, dB20, dB21);
-    sj.piece(b1x, b1y, b2x, b2y, dB01, dB02, dB11, dB12, dB21, dB22);
-    sj.piece(b2x, b2y, b3x, b3y, dB02, dB03, dB12, dB13, dB22, dB23);
-    store(&L.a2[l], si.a2 + sj.a2);
-    store(&L.mx[l], si.mx + sj.mx);
-    store(&L.my[l], si.my + sj.my);
-    store(&L.s1x[l], si.s1x);
-    store(&L.s1y[l], si.s1y);
-    store(&L.s2x[l], si.s2x);
-    store(&L.s2y[l], si.s2y);
-    store(&L.n_i[l], si.n);
-    store(&L.n_j[l], sj.n);
+    // The part of ∂O on P_i: the three chain edges clipped by j's lines. With two crossings it
+    // runs from s1 (where ∂P_i enters P_j) to s2 (where it leaves).
+    Sums o;
+    o.piece(a0x, a0y, a1x, a1y, dA00, dA01, dA10, dA11, dA20, dA21);
+    o.piece(a1x, a1y, a2x, a2y, dA01, dA02, dA11, dA12, dA21, dA22);
+    o.piece(a2x, a2y, a3x, a3y, dA02, dA03, dA12, dA13, dA22, dA23);
+    // The part on P_j runs on from s2 along P_j's chain back to s1, through those of its
+    // shared-edge ends b1, b2 that lie inside P_i (the certificate puts b0 and b3 outside P_i's
+    // shared-edge line). Closing the contour through the same s1, s2 keeps it exactly closed.
+    // (Lanes with other than two crossings are not used: chain_overlap.)
+    const V zero = splat(0.0);
+    const M in1 = both(both(le(zero, side(a0x, a0y, fa0x, fa0y, b1x, b1y)), le(zero, side(a1x, a1y, fa1x, fa1y, b1x, b1y))),
+                       le(zero, side(a2x, a2y, fa2x, fa2y, b1x, b1y)));
+    const M in2 = both(both(le(zero, side(a0x, a0y, fa0x, fa0y, b2x, b2y)), le(zero, side(a1x, a1y, fa1x, fa1y, b2x, b2y))),
+                       le(zero, side(a2x, a2y, fa2x, fa2y, b2x, b2y)));
+    const M all = eq(zero, zero);
+    V px = o.s2x, py = o.s2y;
+    o.edge(in1, px, py, b1x, b1y);
+    px = sel(in1, b1x, px);
+    py = sel(in1, b1y, py);
+    o.edge(in2, px, py, b2x, b2y);
+    px = sel(in2, b2x, px);
+    py = sel(in2, b2y, py);
+    o.edge(all, px, py, o.s1x, o.s1y);
+    store(&L.a2[l], o.a2);
+    store(&L.mx[l], o.mx);
+    store(&L.my[l], o.my);
+    store(&L.s1x[l], o.s1x);
+    store(&L.s1y[l], o.s1y);
+    store(&L.s2x[l], o.s2x);
+    store(&L.s2y[l], o.s2y);
+    store(&L.n_i[l], o.n);
   }
 }
 
@@ -577,11 +594,20 @@ bool chain_overlap(const ChainLanes& L, std::size_t l, const Vec2& origin, const
   const double a2 = L.a2[l];
   o.area = 0.5 * a2;
   o.centroid = a2 != 0.0 ? Vec2(origin.x() + L.mx[l] / (3.0 * a2), origin.y() + L.my[l] / (3.0 * a2)) : origin;
+  // Under the certificate neither polygon's chain can lie inside the other, so O is empty or a
+  // touching point when ∂P_i's chain does not cross ∂P_j (n_i = 0); two crossings are the
+  // generic overlap, the contour sums hold for nothing else.
+  const double n_cross = L.n_i[l];
+  if (n_cross == 0.0) {
+    o.area = 0.0;
+    o.centroid = origin;
+    return true;
+  }
+  if (n_cross != 2.0) return false;
   if (!(o.area >= min_area)) {
     o.area = std::max(o.area, 0.0);
     return true;
   }
-  if (L.n_i[l] != 2.0 || L.n_j[l] != 2.0) return false;
   o.valid = true;
   o.n_crossings = 2;
   o.s1 = origin + Vec2(L.s1x[l], L.s1y[l]);
