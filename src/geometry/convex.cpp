@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <emmintrin.h>
 #include <limits>
 
 namespace crackle::geometry {
@@ -351,18 +350,10 @@ SharedEdgeCert shared_edge_certificate(std::span<const Vec2> Pi, std::span<const
   return c;
 }
 
-namespace {
-/// The certificate tests shared by neighbour_overlap() and neighbour_chain(). On `computed`,
-/// d0, d1 are d_j of P_i[i0], P_i[i1] and ip, in the chain's outer vertices of P_i.
-struct ChainCheck {
-  NeighbourResult res;
-  std::size_t i0, i1, j0, j1, ip, in;
-  double d0, d1, dp, dn;
-};
-inline ChainCheck chain_check(std::span<const Vec2> Pi, std::span<const Vec2> Pj, double delta_phi,
-                              const SharedEdgeCert& cert) {
-  ChainCheck c{NeighbourResult::generic, 0, 0, 0, 0, 0, 0, 0.0, 0.0, 0.0, 0.0};
-  if (!(std::abs(delta_phi) <= cert.kappa)) return c;
+NeighbourResult neighbour_overlap(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const Vec2& Ri,
+                                  const Vec2& Rj, double delta_phi, const SharedEdgeCert& cert,
+                                  double min_area, Overlap& out) {
+  if (!(std::abs(delta_phi) <= cert.kappa)) return NeighbourResult::generic;
   const std::size_t ni = Pi.size(), nj = Pj.size();
   const auto i0 = static_cast<std::size_t>(cert.i0), j0 = static_cast<std::size_t>(cert.j0);
   const std::size_t i1 = i0 + 1 == ni ? 0 : i0 + 1, j1 = j0 + 1 == nj ? 0 : j0 + 1;
@@ -371,42 +362,27 @@ inline ChainCheck chain_check(std::span<const Vec2> Pi, std::span<const Vec2> Pj
   const double ex = Pj[j1].x() - ax, ey = Pj[j1].y() - ay;
   auto dj = [&](const Vec2& v) { return ex * (v.y() - ay) - ey * (v.x() - ax); };
   const double d0 = dj(Pi[i0]), d1 = dj(Pi[i1]);
-  if (!(d0 < cert.margin_i)) return c;
-  if (d0 <= 0.0 && d1 <= 0.0) {  // L_j separates
-    c.res = NeighbourResult::separated;
-    return c;
-  }
+  if (!(d0 < cert.margin_i)) return NeighbourResult::generic;
+  if (d0 <= 0.0 && d1 <= 0.0) return NeighbourResult::separated;  // L_j separates
   // j's far vertices outside L_i: d_i(P_j0) < margin_j.
   const double fx = Pi[i1].x() - Pi[i0].x(), fy = Pi[i1].y() - Pi[i0].y();
-  if (!(fx * (Pj[j0].y() - Pi[i0].y()) - fy * (Pj[j0].x() - Pi[i0].x()) < cert.margin_j)) return c;
-  // The chain's outer vertices must lie outside L_j (the other vertices of P_i do).
-  const std::size_t ip = i0 == 0 ? ni - 1 : i0 - 1, in = i1 + 1 == ni ? 0 : i1 + 1;
-  const double dp = dj(Pi[ip]), dn = dj(Pi[in]);
-  if (!(dp < 0.0) || !(dn < 0.0)) return c;
-  return {NeighbourResult::computed, i0, i1, j0, j1, ip, in, d0, d1, dp, dn};
-}
-}  // namespace
-
-NeighbourResult neighbour_overlap(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const Vec2& Ri,
-                                  const Vec2& Rj, double delta_phi, const SharedEdgeCert& cert,
-                                  double min_area, Overlap& out) {
-  const ChainCheck c = chain_check(Pi, Pj, delta_phi, cert);
-  if (c.res != NeighbourResult::computed) return c.res;
-  const std::size_t ni = Pi.size(), nj = Pj.size();
-  const std::size_t i0 = c.i0, i1 = c.i1, j0 = c.j0, j1 = c.j1, ip = c.ip, in = c.in;
+  if (!(fx * (Pj[j0].y() - Pi[i0].y()) - fy * (Pj[j0].x() - Pi[i0].x()) < cert.margin_j))
+    return NeighbourResult::generic;
   // P_i ∩ H(L_j): the chain i_prev → i0 → i1 → i_next (the other vertices are outside L_j),
   // as a ring for the Sutherland–Hodgman step; its closing edge joins two outside vertices and
-  // emits nothing, so the emitted points are those of the step on the whole P_i (a triangle's
-  // chain is the whole triangle, in = ip).
+  // emits nothing, so the emitted points are those of the step on the whole P_i.
+  const std::size_t ip = i0 == 0 ? ni - 1 : i0 - 1, in = i1 + 1 == ni ? 0 : i1 + 1;
   Ring r0, r1, r2;
   const std::size_t idx[4] = {ip, i0, i1, in};
   const std::size_t m = ni == 3 ? 3 : 4;
-  const double d[4] = {c.dp, c.d0, c.d1, c.dn};  // for a triangle in = ip: d[2] is the last
+  double d[4];
   for (std::size_t k = 0; k < m; ++k) {
     r0.x[k] = Pi[idx[k]].x();
     r0.y[k] = Pi[idx[k]].y();
     r0.lab[k] = static_cast<int>(idx[k]);
+    d[k] = k == 1 ? d0 : (k == 2 ? d1 : dj(Pi[idx[k]]));
   }
+  if (!(d[0] < 0.0) || !(d[m - 1] < 0.0)) return NeighbourResult::generic;
   r0.n = m;
   {
     // The Sutherland–Hodgman step of ring_clip with the distances already known.
@@ -432,189 +408,6 @@ NeighbourResult neighbour_overlap(std::span<const Vec2> Pi, std::span<const Vec2
   }
   finish_overlap(cur->x, cur->y, cur->lab, cur->n, Ri, Rj, min_area, out);
   return NeighbourResult::computed;
-}
-
-NeighbourResult neighbour_chain(std::span<const Vec2> Pi, std::span<const Vec2> Pj, double delta_phi,
-                                const SharedEdgeCert& cert, ChainLanes& L, std::size_t l) {
-  const ChainCheck c = chain_check(Pi, Pj, delta_phi, cert);
-  if (c.res != NeighbourResult::computed) return c.res;
-  const std::size_t nj = Pj.size();
-  const std::size_t j2 = c.j1 + 1 == nj ? 0 : c.j1 + 1, jp = c.j0 == 0 ? nj - 1 : c.j0 - 1;
-  const std::size_t ia[4] = {c.ip, c.i0, c.i1, c.in}, jb[4] = {jp, c.j0, c.j1, j2};
-  const double ox = Pi[c.i0].x(), oy = Pi[c.i0].y();
-  for (std::size_t k = 0; k < 4; ++k) {
-    L.ax[k][l] = Pi[ia[k]].x() - ox;
-    L.ay[k][l] = Pi[ia[k]].y() - oy;
-    L.bx[k][l] = Pj[jb[k]].x() - ox;
-    L.by[k][l] = Pj[jb[k]].y() - oy;
-  }
-  return NeighbourResult::computed;
-}
-
-namespace {
-// chain_overlaps works on two lanes at a time, one SSE2 register (the x86-64 baseline), with
-// the arithmetic in GCC's vector operators and the comparisons and selects in SSE2 intrinsics:
-// a comparison gives a lane mask of all ones or zeros and sel(mask, a, b) picks a or b per lane
-// by bitwise operations, so the code has no data-dependent branch. (GCC's own vector `?:` and
-// the equivalent generic bit operations are turned into a test of mask != 0, which SSE2 has no
-// instruction for on 64-bit lanes: GCC 12 then goes scalar, lane by lane.) Every lane sees the
-// same IEEE operations as a scalar version would.
-using V = __m128d;
-using M = __m128d;  // lane masks, as the comparisons return them
-constexpr std::size_t kLanes = 2;
-static_assert(ChainLanes::W % kLanes == 0);
-
-inline V load(const double* p) { return _mm_loadu_pd(p); }
-inline void store(double* p, V v) { _mm_storeu_pd(p, v); }
-inline V splat(double x) { return _mm_set1_pd(x); }
-inline M lt(V a, V b) { return _mm_cmplt_pd(a, b); }
-inline M le(V a, V b) { return _mm_cmple_pd(a, b); }
-inline M eq(V a, V b) { return _mm_cmpeq_pd(a, b); }
-inline M both(M a, M b) { return _mm_and_pd(a, b); }
-inline M either(M a, M b) { return _mm_or_pd(a, b); }
-inline M but_not(M a, M b) { return _mm_andnot_pd(b, a); }  // a and not b
-inline V sel(M m, V a, V b) { return _mm_or_pd(_mm_and_pd(m, a), _mm_andnot_pd(m, b)); }
-inline V keep(M m, V a) { return _mm_and_pd(m, a); }  // m ? a : 0
-
-/// d(x) = cross(e, x - p): > 0 left of the line through p along e.
-inline V side(V px, V py, V ex, V ey, V x, V y) { return ex * (y - py) - ey * (x - px); }
-
-/// Cyrus–Beck: restrict the parameter interval [lo, hi] of the segment a + t (b - a) to the
-/// closed half-plane d ≥ 0, given d at its ends; `out` is set in lanes where the segment lies
-/// wholly outside. da = db makes both conditions false, so t = ±inf or NaN from 0/0 is never
-/// taken.
-inline void constrain(V da, V db, V& lo, V& hi, M& out) {
-  const V t = da / (da - db);
-  const V zero = splat(0.0);
-  const M a_out = lt(da, zero), b_out = lt(db, zero);
-  lo = sel(both(but_not(a_out, b_out), lt(lo, t)), t, lo);
-  hi = sel(both(but_not(b_out, a_out), lt(t, hi)), t, hi);
-  out = either(out, both(a_out, b_out));
-}
-
-/// Contour sums of O over the edge parts of one chain, and its clipped ends counted in
-/// boundary order (s1, s2: the first two).
-struct Sums {
-  V a2 = splat(0.0), mx = splat(0.0), my = splat(0.0);
-  V n = splat(0.0), s1x = splat(0.0), s1y = splat(0.0), s2x = splat(0.0), s2y = splat(0.0);
-  inline void crossing(M f, V x, V y) {
-    const M first = both(f, eq(n, splat(0.0))), second = both(f, eq(n, splat(1.0)));
-    s1x = sel(first, x, s1x);
-    s1y = sel(first, y, s1y);
-    s2x = sel(second, x, s2x);
-    s2y = sel(second, y, s2y);
-    n += keep(f, splat(1.0));
-  }
-  /// Edge p → q of the contour, in lanes `on`.
-  inline void edge(M on, V px, V py, V qx, V qy) {
-    const V c = keep(on, px * qy - py * qx);
-    a2 += c;
-    mx += (px + qx) * c;
-    my += (py + qy) * c;
-  }
-  /// The part of edge a → b inside three half-planes (d values at a and at b).
-  inline void piece(V ax, V ay, V bx, V by, V da0, V db0, V da1, V db1, V da2, V db2) {
-    V lo = splat(0.0), hi = splat(1.0);
-    M out = _mm_setzero_pd();
-    constrain(da0, db0, lo, hi, out);
-    constrain(da1, db1, lo, hi, out);
-    constrain(da2, db2, lo, hi, out);
-    const V ex = bx - ax, ey = by - ay;
-    // An unclipped end is the vertex itself, so that consecutive parts meet exactly.
-    const M lo_cut = lt(splat(0.0), lo), hi_cut = lt(hi, splat(1.0));
-    const V px = sel(lo_cut, ax + lo * ex, ax), py = sel(lo_cut, ay + lo * ey, ay);
-    const V qx = sel(hi_cut, ax + hi * ex, bx), qy = sel(hi_cut, ay + hi * ey, by);
-    const M live = but_not(lt(lo, hi), out);
-    edge(live, px, py, qx, qy);
-    crossing(both(live, lo_cut), px, py);
-    crossing(both(live, hi_cut), qx, qy);
-  }
-};
-}  // namespace
-
-void chain_overlaps(ChainLanes& L, std::size_t n) {
-  // Lanes past n up to the next multiple of four get zeros (all d = 0: nothing is selected).
-  for (std::size_t l = n; l % kLanes != 0 && l < ChainLanes::W; ++l)
-    for (std::size_t k = 0; k < 4; ++k) L.ax[k][l] = L.ay[k][l] = L.bx[k][l] = L.by[k][l] = 0.0;
-  for (std::size_t l = 0; l < n; l += kLanes) {
-    const V a0x = load(&L.ax[0][l]), a0y = load(&L.ay[0][l]), a1x = load(&L.ax[1][l]), a1y = load(&L.ay[1][l]);
-    const V a2x = load(&L.ax[2][l]), a2y = load(&L.ay[2][l]), a3x = load(&L.ax[3][l]), a3y = load(&L.ay[3][l]);
-    const V b0x = load(&L.bx[0][l]), b0y = load(&L.by[0][l]), b1x = load(&L.bx[1][l]), b1y = load(&L.by[1][l]);
-    const V b2x = load(&L.bx[2][l]), b2y = load(&L.by[2][l]), b3x = load(&L.bx[3][l]), b3y = load(&L.by[3][l]);
-    // Edge directions of the two chains.
-    const V fa0x = a1x - a0x, fa0y = a1y - a0y, fa1x = a2x - a1x, fa1y = a2y - a1y;
-    const V fa2x = a3x - a2x, fa2y = a3y - a2y;
-    const V fb0x = b1x - b0x, fb0y = b1y - b0y, fb1x = b2x - b1x, fb1y = b2y - b1y;
-    const V fb2x = b3x - b2x, fb2y = b3y - b2y;
-    // d of i's vertices against j's three edge lines (dA<line><vertex>).
-    const V dA00 = side(b0x, b0y, fb0x, fb0y, a0x, a0y), dA01 = side(b0x, b0y, fb0x, fb0y, a1x, a1y);
-    const V dA02 = side(b0x, b0y, fb0x, fb0y, a2x, a2y), dA03 = side(b0x, b0y, fb0x, fb0y, a3x, a3y);
-    const V dA10 = side(b1x, b1y, fb1x, fb1y, a0x, a0y), dA11 = side(b1x, b1y, fb1x, fb1y, a1x, a1y);
-    const V dA12 = side(b1x, b1y, fb1x, fb1y, a2x, a2y), dA13 = side(b1x, b1y, fb1x, fb1y, a3x, a3y);
-    const V dA20 = side(b2x, b2y, fb2x, fb2y, a0x, a0y), dA21 = side(b2x, b2y, fb2x, fb2y, a1x, a1y);
-    const V dA22 = side(b2x, b2y, fb2x, fb2y, a2x, a2y), dA23 = side(b2x, b2y, fb2x, fb2y, a3x, a3y);
-    // The part of ∂O on P_i: the three chain edges clipped by j's lines. With two crossings it
-    // runs from s1 (where ∂P_i enters P_j) to s2 (where it leaves).
-    Sums o;
-    o.piece(a0x, a0y, a1x, a1y, dA00, dA01, dA10, dA11, dA20, dA21);
-    o.piece(a1x, a1y, a2x, a2y, dA01, dA02, dA11, dA12, dA21, dA22);
-    o.piece(a2x, a2y, a3x, a3y, dA02, dA03, dA12, dA13, dA22, dA23);
-    // The part on P_j runs on from s2 along P_j's chain back to s1, through those of its
-    // shared-edge ends b1, b2 that lie inside P_i (the certificate puts b0 and b3 outside P_i's
-    // shared-edge line). Closing the contour through the same s1, s2 keeps it exactly closed.
-    // (Lanes with other than two crossings are not used: chain_overlap.)
-    const V zero = splat(0.0);
-    const M in1 = both(both(le(zero, side(a0x, a0y, fa0x, fa0y, b1x, b1y)), le(zero, side(a1x, a1y, fa1x, fa1y, b1x, b1y))),
-                       le(zero, side(a2x, a2y, fa2x, fa2y, b1x, b1y)));
-    const M in2 = both(both(le(zero, side(a0x, a0y, fa0x, fa0y, b2x, b2y)), le(zero, side(a1x, a1y, fa1x, fa1y, b2x, b2y))),
-                       le(zero, side(a2x, a2y, fa2x, fa2y, b2x, b2y)));
-    const M all = eq(zero, zero);
-    V px = o.s2x, py = o.s2y;
-    o.edge(in1, px, py, b1x, b1y);
-    px = sel(in1, b1x, px);
-    py = sel(in1, b1y, py);
-    o.edge(in2, px, py, b2x, b2y);
-    px = sel(in2, b2x, px);
-    py = sel(in2, b2y, py);
-    o.edge(all, px, py, o.s1x, o.s1y);
-    store(&L.a2[l], o.a2);
-    store(&L.mx[l], o.mx);
-    store(&L.my[l], o.my);
-    store(&L.s1x[l], o.s1x);
-    store(&L.s1y[l], o.s1y);
-    store(&L.s2x[l], o.s2x);
-    store(&L.s2y[l], o.s2y);
-    store(&L.n_i[l], o.n);
-  }
-}
-
-bool chain_overlap(const ChainLanes& L, std::size_t l, const Vec2& origin, const Vec2& Ri, const Vec2& Rj,
-                   double min_area, Overlap& o) {
-  o = Overlap{};
-  const double a2 = L.a2[l];
-  o.area = 0.5 * a2;
-  o.centroid = a2 != 0.0 ? Vec2(origin.x() + L.mx[l] / (3.0 * a2), origin.y() + L.my[l] / (3.0 * a2)) : origin;
-  // Under the certificate neither polygon's chain can lie inside the other, so O is empty or a
-  // touching point when ∂P_i's chain does not cross ∂P_j (n_i = 0); two crossings are the
-  // generic overlap, the contour sums hold for nothing else.
-  const double n_cross = L.n_i[l];
-  if (n_cross == 0.0) {
-    o.area = 0.0;
-    o.centroid = origin;
-    return true;
-  }
-  if (n_cross != 2.0) return false;
-  if (!(o.area >= min_area)) {
-    o.area = std::max(o.area, 0.0);
-    return true;
-  }
-  o.valid = true;
-  o.n_crossings = 2;
-  o.s1 = origin + Vec2(L.s1x[l], L.s1y[l]);
-  o.s2 = origin + Vec2(L.s2x[l], L.s2y[l]);
-  const double dx = L.s2x[l] - L.s1x[l], dy = L.s2y[l] - L.s1y[l];
-  set_normal(o, dx * dx + dy * dy, o.area, Rj - Ri);
-  return true;
 }
 
 int find_separating_edge(std::span<const Vec2> Pi, std::span<const Vec2> Pj) {

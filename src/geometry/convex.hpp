@@ -106,40 +106,6 @@ NeighbourResult neighbour_overlap(std::span<const Vec2> Pi, std::span<const Vec2
                                   const Vec2& Rj, double delta_phi, const SharedEdgeCert& cert,
                                   double min_area, Overlap& out);
 
-/// Batches of neighbour overlaps for the branch-free kernel chain_overlaps(), structure of
-/// arrays so that the kernel runs several pairs per vector instruction. Lane l holds the
-/// chain ip, i0, i1, in of P_i (a[0..3]) and jp, j0, j1, j2 of P_j (b[0..3]) relative to an
-/// origin (the caller's: neighbour_chain() takes P_i[i0]), and receives the doubled area of
-/// O, its first moments about the origin (times 6), the first two boundary crossings met along
-/// the chain of P_i and how many it met.
-struct ChainLanes {
-  static constexpr std::size_t W = 64;
-  double ax[4][W], ay[4][W], bx[4][W], by[4][W];
-  double a2[W], mx[W], my[W], s1x[W], s1y[W], s2x[W], s2y[W], n_i[W];
-};
-
-/// The certificate tests of neighbour_overlap(), without the clipping: separated or generic as
-/// neighbour_overlap() would return them; computed when O is the intersection of the two
-/// three-edge chains, whose vertices it then writes to lane l (relative to P_i[i0]).
-NeighbourResult neighbour_chain(std::span<const Vec2> Pi, std::span<const Vec2> Pj, double delta_phi,
-                                const SharedEdgeCert& cert, ChainLanes& lanes, std::size_t l);
-
-/// Overlaps of lanes 0 … n-1, with no data-dependent branch (so that the lanes vectorise). With
-/// the certificate, O is the intersection of the two three-edge chains (neighbour_overlap), so
-/// ∂O is the part of P_i's chain edges inside P_j's three half-planes (each edge's part one
-/// segment, found by Cyrus–Beck clipping; a part's end clipped by a line of P_j is a crossing),
-/// closed from the second crossing back to the first along P_j's chain, through those of P_j's
-/// shared-edge ends that lie inside P_i. The area and first moments of O are the contour sums
-/// over these edges (Green's theorem); no polygon is built.
-void chain_overlaps(ChainLanes& lanes, std::size_t n);
-
-/// The Overlap of lane l after chain_overlaps() (origin: the lane's origin in world
-/// coordinates). Returns false, leaving `out` undefined, when P_i's chain crosses ∂P_j other
-/// than zero times (no contact) or twice (the generic overlap): a degenerate or multiple
-/// crossing, for which the caller takes neighbour_overlap(), whose rules cover those cases.
-bool chain_overlap(const ChainLanes& lanes, std::size_t l, const Vec2& origin, const Vec2& Ri, const Vec2& Rj,
-                   double min_area, Overlap& out);
-
 /// True when every vertex of Q lies on the closed outer side of the line of edge k of the CCW
 /// convex polygon P (from P[k] to P[k + 1]): that line separates P and Q, touching included,
 /// so their overlap area is zero. The cheap test of a cached separating edge.

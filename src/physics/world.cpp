@@ -630,12 +630,47 @@ void World::phase_contacts() {
       for (std::size_t blk = split_[range]; blk < split_[range + 1]; ++blk) {
         const auto t_blk = nt > 1 ? Clock::now() : Clock::time_point{};
         Partial part;
-        auto apply = [&](std::size_t s, const geometry::Overlap& o) {
+        const std::size_t end = std::min(m, (blk + 1) * kBlock);
+        for (std::size_t s = blk * kBlock; s < end; ++s) {
           const Pair& pr = pairs_[s];
           const std::uint32_t i = pr.i, j = pr.j;
-          sep_edge_[s] = -1;
-          const ContactBody bi{{pos_[3 * i], pos_[3 * i + 1]}, {vel_[3 * i], vel_[3 * i + 1]}, vel_[3 * i + 2], mass_[i]};
-          const ContactBody bj{{pos_[3 * j], pos_[3 * j + 1]}, {vel_[3 * j], vel_[3 * j + 1]}, vel_[3 * j + 2], mass_[j]};
+          // No force unless a contact is found below.
+          pair_push_.on_i[s] = Push{0.0, 0.0, 0.0};
+          pair_push_.on_j[s] = Push{0.0, 0.0, 0.0};
+          const auto pi = polygon(i);
+          const auto pj = polygon(j);
+          const Vec2 Ri{pos_[3 * i], pos_[3 * i + 1]}, Rj{pos_[3 * j], pos_[3 * j + 1]};
+          geometry::Overlap o;
+          std::int32_t& sep = sep_edge_[s];
+          auto res = geometry::NeighbourResult::generic;
+          if (pr.cert.i0 >= 0) {
+            // Tessellation neighbours near their rest shapes: the O(1) test and overlap.
+            res = geometry::neighbour_overlap(pi, pj, Ri, Rj, pos_[3 * i + 2] - pos_[3 * j + 2], pr.cert,
+                                              min_area_, o);
+            if (res == geometry::NeighbourResult::separated) continue;
+          } else {
+            const double* bxi = box_.data() + 4 * i;
+            const double* bxj = box_.data() + 4 * j;
+            if (bxi[0] > bxj[2] || bxj[0] > bxi[2] || bxi[1] > bxj[3] || bxj[1] > bxi[3]) continue;
+          }
+          if (res == geometry::NeighbourResult::generic) {
+            // Cached separating edge: most candidate pairs stay separated by the edge line that
+            // separated them last step.
+            if (sep >= 0) {
+              const auto k = static_cast<std::size_t>(sep);
+              if (k < pi.size() ? geometry::edge_separates(pi, k, pj) : geometry::edge_separates(pj, k - pi.size(), pi))
+                continue;
+            }
+            o = geometry::overlap_from_edge(pi, pj, Ri, Rj, min_area_, pr.first_edge);
+            if (!o.valid) {
+              sep = geometry::find_separating_edge(pi, pj);
+              continue;
+            }
+          }
+          if (!o.valid) continue;
+          sep = -1;
+          const ContactBody bi{Ri, {vel_[3 * i], vel_[3 * i + 1]}, vel_[3 * i + 2], mass_[i]};
+          const ContactBody bj{Rj, {vel_[3 * j], vel_[3 * j + 1]}, vel_[3 * j + 2], mass_[j]};
           const ContactForce f = contact_force_scaled<Damping, Friction>(o, bi, bj, grain_contact_, pr.damp_scale);
           // The serial scatter this replaces did force_i -= f_j: the same as adding -f_j.
           pair_push_.on_i[s] = Push{-f.f_j.x(), -f.f_j.y(), f.tau_i};
@@ -647,66 +682,7 @@ void World::phase_contacts() {
           part.multi += o.n_crossings > 2;
           part.no_chord += o.n_crossings < 2;
           part.max_area = std::max(part.max_area, o.area);
-        };
-        // Tessellation neighbours near their rest shapes go to the lanes of the branch-free
-        // kernel, a batch at a time; the few it hands back take neighbour_overlap.
-        thread_local geometry::ChainLanes lanes;
-        std::uint32_t lane_pair[geometry::ChainLanes::W];
-        std::size_t n_lanes = 0;
-        auto flush = [&] {
-          geometry::chain_overlaps(lanes, n_lanes);
-          for (std::size_t l = 0; l < n_lanes; ++l) {
-            const std::size_t s = lane_pair[l];
-            const Pair& pr = pairs_[s];
-            const std::uint32_t i = pr.i, j = pr.j;
-            const auto pi = polygon(i);
-            const Vec2 Ri{pos_[3 * i], pos_[3 * i + 1]}, Rj{pos_[3 * j], pos_[3 * j + 1]};
-            geometry::Overlap o;
-            if (!geometry::chain_overlap(lanes, l, pi[static_cast<std::size_t>(pr.cert.i0)], Ri, Rj, min_area_, o))
-              geometry::neighbour_overlap(pi, polygon(j), Ri, Rj, pos_[3 * i + 2] - pos_[3 * j + 2], pr.cert, min_area_, o);
-            if (o.valid) apply(s, o);
-          }
-          n_lanes = 0;
-        };
-        const std::size_t end = std::min(m, (blk + 1) * kBlock);
-        for (std::size_t s = blk * kBlock; s < end; ++s) {
-          const Pair& pr = pairs_[s];
-          const std::uint32_t i = pr.i, j = pr.j;
-          // No force unless a contact is found below.
-          pair_push_.on_i[s] = Push{0.0, 0.0, 0.0};
-          pair_push_.on_j[s] = Push{0.0, 0.0, 0.0};
-          const auto pi = polygon(i);
-          const auto pj = polygon(j);
-          if (pr.cert.i0 >= 0) {
-            const auto res = geometry::neighbour_chain(pi, pj, pos_[3 * i + 2] - pos_[3 * j + 2], pr.cert, lanes, n_lanes);
-            if (res == geometry::NeighbourResult::separated) continue;
-            if (res == geometry::NeighbourResult::computed) {
-              lane_pair[n_lanes++] = static_cast<std::uint32_t>(s);
-              if (n_lanes == geometry::ChainLanes::W) flush();
-              continue;
-            }
-          } else {
-            const double* bxi = box_.data() + 4 * i;
-            const double* bxj = box_.data() + 4 * j;
-            if (bxi[0] > bxj[2] || bxj[0] > bxi[2] || bxi[1] > bxj[3] || bxj[1] > bxi[3]) continue;
-          }
-          // The generic path. Cached separating edge: most candidate pairs stay separated by
-          // the edge line that separated them last step.
-          std::int32_t& sep = sep_edge_[s];
-          if (sep >= 0) {
-            const auto k = static_cast<std::size_t>(sep);
-            if (k < pi.size() ? geometry::edge_separates(pi, k, pj) : geometry::edge_separates(pj, k - pi.size(), pi))
-              continue;
-          }
-          const Vec2 Ri{pos_[3 * i], pos_[3 * i + 1]}, Rj{pos_[3 * j], pos_[3 * j + 1]};
-          const geometry::Overlap o = geometry::overlap_from_edge(pi, pj, Ri, Rj, min_area_, pr.first_edge);
-          if (!o.valid) {
-            sep = geometry::find_separating_edge(pi, pj);
-            continue;
-          }
-          apply(s, o);
         }
-        flush();
         partial_[blk] = part;
         if (nt > 1) contact_work_[blk] = std::chrono::duration<double>(Clock::now() - t_blk).count();
       }
