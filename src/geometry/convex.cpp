@@ -382,7 +382,9 @@ NeighbourResult neighbour_overlap(std::span<const Vec2> Pi, std::span<const Vec2
     r0.lab[k] = static_cast<int>(idx[k]);
     d[k] = k == 1 ? d0 : (k == 2 ? d1 : dj(Pi[idx[k]]));
   }
-  if (!(d[0] < 0.0) || !(d[m - 1] < 0.0)) return NeighbourResult::generic;
+  // The chain's outer vertices must lie outside L_j (for a triangle there is one, ip = in; d[2]
+  // is then i1's).
+  if (!(d[0] < 0.0) || (m == 4 && !(d[3] < 0.0))) return NeighbourResult::generic;
   r0.n = m;
   {
     // The Sutherland–Hodgman step of ring_clip with the distances already known.

@@ -102,3 +102,38 @@ TEST(NeighbourOverlap, AgreesWithTheClipperAndWithExactAreas) {
   std::snprintf(buf, sizeof buf, "%.3e", worst_exact);
   RecordProperty("worst_area_vs_exact", buf);
 }
+
+// A triangle's chain around its shared edge is the whole triangle (ip = in): the O(1) path
+// must take it when the far vertex lies outside j's line, also when the shared edge's end i1
+// has crossed into P_j (neighbour_overlap once tested i1 instead and sent this case to the
+// generic path).
+TEST(NeighbourOverlap, TriangleNeighbourTakesTheFastPath) {
+  const std::vector<Vec2> Pi0{{1.0, 0.0}, {0.0, 0.0}, {0.5, -0.8}};               // shared edge 0 → 1
+  const std::vector<Vec2> Pj0{{0.0, 0.0}, {1.0, 0.0}, {1.1, 0.9}, {-0.1, 0.8}};  // shared edge 0 → 1
+  const auto cert = geometry::shared_edge_certificate(Pi0, Pj0, 0, 0);
+  ASSERT_GE(cert.i0, 0);
+  ASSERT_GT(cert.kappa, 0.01);
+  for (const double delta : {0.001, 0.005, 0.01}) {
+    // Turn the triangle clockwise about its vertex (1, 0): (0, 0) rises into P_j.
+    const double c = std::cos(-delta), s = std::sin(-delta);
+    std::vector<Vec2> Pi;
+    for (const Vec2& v : Pi0) {
+      const Vec2 r = v - Vec2(1.0, 0.0);
+      Pi.push_back(Vec2(1.0, 0.0) + Vec2(c * r.x() - s * r.y(), s * r.x() + c * r.y()));
+    }
+    const Vec2 Ri(0.5, -0.27), Rj(0.5, 0.43);
+    geometry::Overlap fast;
+    const auto res = geometry::neighbour_overlap(Pi, Pj0, Ri, Rj, -delta, cert, 1e-12, fast);
+    ASSERT_EQ(res, geometry::NeighbourResult::computed) << "delta " << delta;
+    const auto ref = geometry::overlap_from_edge(Pi, Pj0, Ri, Rj, 1e-12, 0);
+    ASSERT_TRUE(fast.valid);
+    EXPECT_NEAR(fast.area, ref.area, 1e-15);
+    EXPECT_NEAR(fast.area, exact_area(Pi, Pj0), 1e-15);
+    // O is the triangle above y = 0 under the turned shared edge, closed by the triangle's
+    // other edge from i1 (inside P_j: x > 0 > -y/8, P_j's left side): base from that edge's
+    // crossing x_c of y = 0 to (1, 0), height y(i1).
+    const Vec2 a = Pi[1], b = Pi[2];
+    const double xc = a.x() + (b.x() - a.x()) * a.y() / (a.y() - b.y());
+    EXPECT_NEAR(fast.area, 0.5 * (1.0 - xc) * a.y(), 1e-15);
+  }
+}
