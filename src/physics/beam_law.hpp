@@ -87,9 +87,11 @@ inline BeamResult beam_force_e0(const Vec2& xi, const Vec2& xj, double phi_i, do
   r.eps = (l - b.l0) / b.l0;
   r.theta1 = wrap_angle(phi_i - beta);
   r.theta2 = wrap_angle(phi_j - beta);
+  // k = EI/l0 once: 2k and 4k are (2EI)/l0 and (4EI)/l0 bit for bit (scaling by a power of two
+  // is exact), two divisions fewer per beam.
   const double k = b.EI / b.l0;
   r.energy = 0.5 * b.EA * b.l0 * r.eps * r.eps +
-             (2.0 * b.EI / b.l0) * (r.theta1 * r.theta1 + r.theta1 * r.theta2 + r.theta2 * r.theta2);
+             (2.0 * k) * (r.theta1 * r.theta1 + r.theta1 * r.theta2 + r.theta2 * r.theta2);
 
   double eps = r.eps, t1 = r.theta1, t2 = r.theta2;
   if constexpr (KelvinVoigt) {
@@ -101,7 +103,7 @@ inline BeamResult beam_force_e0(const Vec2& xi, const Vec2& xj, double phi_i, do
     t1 += rates.eta * t1_dot;
     t2 += rates.eta * t2_dot;
     r.power = rates.eta * (b.EA * b.l0 * eps_dot * eps_dot +
-                           4.0 * b.EI / b.l0 * (t1_dot * t1_dot + t1_dot * t2_dot + t2_dot * t2_dot));
+                           4.0 * k * (t1_dot * t1_dot + t1_dot * t2_dot + t2_dot * t2_dot));
   }
   const double N = b.EA * eps;
   const double Q = 6.0 * k * (t1 + t2) * il;
