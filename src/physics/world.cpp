@@ -184,6 +184,7 @@ World::World(const model::Specimen& sp, const scene::SceneDef& def) : sp_(sp), d
   }
   if (def.effects.beams)
     for (std::uint32_t b = 0; b < nb; ++b) intact_.push_back(b);
+  beam_avx2_ = def.run.simd && have_avx2();
   rebuild_beam_slots();
   breakable_rank_ = sp.breakable;
   for (std::size_t r = 0; r < breakable_rank_.size(); ++r)
@@ -376,6 +377,7 @@ void World::rebuild_beam_slots() {
     const std::uint32_t b = intact_[s];
     slot_[s] = BeamSlot{bi_[b], bj_[b], rest_[b], e0_[b]};
   }
+  lanes_.assign(slot_);
   beam_push_.layout(n_, m, [&](std::size_t s) { return std::pair{slot_[s].i, slot_[s].j}; });
 }
 
@@ -556,27 +558,17 @@ void World::phase_beams() {
   const std::size_t m = slot_.size();
   const std::size_t nblk = blocks_of(m);
   partial_.resize(std::max(partial_.size(), nblk));
+  const BeamBatch batch{slot_.data(), &lanes_, pos_.data(), vel_.data(), eta_, beam_push_.on_i.data(),
+                        beam_push_.on_j.data()};
+  const bool avx2 = beam_avx2_;
 #pragma omp parallel for schedule(static) if (m > kParallelMin)
   for (std::size_t blk = 0; blk < nblk; ++blk) {
     double u = 0.0, p = 0.0;
     const std::size_t end = std::min(m, (blk + 1) * kBlock);
-    for (std::size_t s = blk * kBlock; s < end; ++s) {
-      const BeamSlot& bs = slot_[s];
-      const std::uint32_t i = bs.i, j = bs.j;
-      const Vec2 xi{pos_[3 * i], pos_[3 * i + 1]}, xj{pos_[3 * j], pos_[3 * j + 1]};
-      BeamResult r;
-      if constexpr (KV) {
-        const BeamRates rates{{vel_[3 * i], vel_[3 * i + 1]}, {vel_[3 * j], vel_[3 * j + 1]},
-                              vel_[3 * i + 2], vel_[3 * j + 2], eta_};
-        r = beam_force_e0<true>(xi, xj, pos_[3 * i + 2], pos_[3 * j + 2], bs.rest, bs.e0, rates);
-      } else {
-        r = beam_force_e0<false>(xi, xj, pos_[3 * i + 2], pos_[3 * j + 2], bs.rest, bs.e0);
-      }
-      beam_push_.on_i[s] = Push{r.f_i.x(), r.f_i.y(), r.m_i};
-      beam_push_.on_j[s] = Push{r.f_j.x(), r.f_j.y(), r.m_j};
-      u += r.energy;
-      p += r.power;
-    }
+    if (avx2)
+      beam_batch_avx2<KV>(batch, blk * kBlock, end, u, p);
+    else
+      beam_batch_scalar<KV>(batch, blk * kBlock, end, u, p);
     partial_[blk].a = u;
     partial_[blk].b = p;
   }

@@ -15,6 +15,7 @@
 #include "model/events.hpp"
 #include "model/snapshot.hpp"
 #include "model/specimen.hpp"
+#include "physics/beam_batch.hpp"
 #include "physics/beam_law.hpp"
 #include "physics/contact_law.hpp"
 #include "physics/integrator.hpp"
@@ -182,17 +183,10 @@ class World {
   std::vector<std::uint8_t> rank_broken_;
   double eta_ = 0.0;
   // Hot, per slot of the intact beams (ascending id), rebuilt when beams break.
-  struct BeamSlot {
-    std::uint32_t i, j;
-    BeamRest rest;
-    Vec2 e0;
-  };
   std::vector<std::uint32_t> intact_;  // intact beam ids, ascending
   std::vector<BeamSlot> slot_;
-  /// What one item (beam or pair) adds to the force and torque of one of its two grains.
-  struct Push {
-    double fx, fy, m;
-  };
+  BeamLanes lanes_;         // slot_ as one array per quantity, for the AVX2 kernel
+  bool beam_avx2_ = false;  // the processor runs beam_batch_avx2 (the same results, faster)
   /// The items' pushes, laid out so that each grain sums its own in ascending item order —
   /// the order of a serial scatter over the items, so the sums are the same bit for bit
   /// whatever the thread count. Items are sorted by (i, j): for grain g the items where g is j

@@ -1,0 +1,63 @@
+// The beam force law over many beams at once: the World's beams phase. Two kernels compute the
+// same numbers bit for bit (tests/physics/test_beam_batch.cpp checks it): a scalar loop over
+// beam_force_e0, and an AVX2 kernel, four beams per instruction, chosen at run time when the
+// processor has AVX2. The AVX2 kernel performs, lane by lane, the very IEEE operations of
+// beam_force_e0 in the same order (additions, multiplications, divisions and square roots are
+// correctly rounded in both; no fused multiply-add, the build sets -ffp-contract=off), and hands
+// any group of four that needs a library atan2 or an angle wrap to the scalar law. So the choice
+// of kernel never changes a result, and neither does the thread count.
+#pragma once
+
+#include "physics/beam_law.hpp"
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace crackle::physics {
+
+/// What one item (beam or contact pair) adds to the force and torque of one of its two grains.
+struct Push {
+  double fx, fy, m;
+};
+
+/// One intact beam as the beams phase reads it.
+struct BeamSlot {
+  std::uint32_t i, j;
+  BeamRest rest;
+  Vec2 e0;
+};
+
+/// The same beams, one array per quantity (the AVX2 kernel's loads are contiguous). k = EI/l0
+/// and the energy prefactors are the products beam_force_e0 forms, computed once.
+struct BeamLanes {
+  std::vector<std::uint32_t> i, j;
+  std::vector<double> l0, EA, k, half_EA_l0, EA_l0, e0x, e0y;
+  void assign(const std::vector<BeamSlot>& slots);
+};
+
+/// Inputs and outputs of a batch: grain positions and velocities (x, y, φ per grain), the
+/// Kelvin–Voigt time η, and the pushes of beam s on its i and on its j.
+struct BeamBatch {
+  const BeamSlot* slot = nullptr;
+  const BeamLanes* lanes = nullptr;
+  const double* pos = nullptr;
+  const double* vel = nullptr;
+  double eta = 0.0;
+  Push* on_i = nullptr;
+  Push* on_j = nullptr;
+};
+
+/// Beams begin … end - 1: writes their pushes and adds their elastic energies to u and (with
+/// Kelvin–Voigt damping) their dissipated powers to p, in slot order.
+template <bool KV>
+void beam_batch_scalar(const BeamBatch& b, std::size_t begin, std::size_t end, double& u, double& p);
+
+/// The same with AVX2 (bit for bit the same results). Call only when have_avx2().
+template <bool KV>
+void beam_batch_avx2(const BeamBatch& b, std::size_t begin, std::size_t end, double& u, double& p);
+
+/// True when this processor runs the AVX2 kernel.
+bool have_avx2();
+
+}  // namespace crackle::physics
