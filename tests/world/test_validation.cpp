@@ -1,7 +1,7 @@
 // The World against theory and against itself (issue 3, "Tests"): the bending modes of one
 // beam between two polygons against the eigenfrequencies of the beam stiffness matrix, a
 // cantilever row of polygons against Euler–Bernoulli, geometric similarity of the elastic
-// slope, a determinism hash with 1 and 2 threads, and a complete small fracture run.
+// slope, a determinism hash with 1 and 2 threads (and with the vector kernels off), and a complete small fracture run.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -291,12 +291,13 @@ TEST(Validation, EventLogAndFinalStateHashIsTheSameOnOneAndTwoThreads) {
   // and a fast plate make beams break within the run. The hash covers every break record
   // and the final positions and velocities, bit for bit. It is printed, not stored: a stored
   // value would pin the libm of one platform (the large-angle fallbacks of fast_math.hpp).
-  auto run = [](int threads, bool nested = false) {
+  auto run = [](int threads, bool nested = false, bool simd = true) {
     auto def = scene::parse_scene(
         "", "test",
         {"specimen.length=100", "specimen.height=45", "specimen.seed=11", "breaking.seed=3", "plates.side=4",
          "plates.support_inset=2", "plates.speed=0.5", "breaking.lambda_eps=100", "breaking.lambda_theta=0.02",
-         "breaking.m=2", "run.max_steps=300", "run.threads=" + std::to_string(threads)});
+         "breaking.m=2", "run.max_steps=300", "run.threads=" + std::to_string(threads),
+         std::string("run.simd=") + (simd ? "true" : "false")});
     const auto sp = model::build_specimen(def);
     std::uint64_t hash = 0;
     std::size_t events = 0;
@@ -347,12 +348,16 @@ TEST(Validation, EventLogAndFinalStateHashIsTheSameOnOneAndTwoThreads) {
   const auto [h1, n1, g1] = run(1);
   const auto [h2, n2, g2] = run(2);
   const auto [h3, n3, g3] = run(2, true);
+  const auto [h4, n4, g4] = run(1, false, false);
   EXPECT_GT(g1, 4096u);
   EXPECT_GT(n1, 0u) << "the run must break beams for the event log to be tested";
   EXPECT_EQ(n1, n2);
   EXPECT_EQ(h1, h2);
   EXPECT_EQ(n1, n3) << "fewer threads than asked for (nested region)";
   EXPECT_EQ(h1, h3) << "fewer threads than asked for (nested region)";
+  // The AVX2 beam kernel (run.simd, on where the processor has it) against the scalar law.
+  EXPECT_EQ(n1, n4) << "run.simd = false";
+  EXPECT_EQ(h1, h4) << "run.simd = false";
   RecordProperty("hash", std::to_string(h1));
   RecordProperty("events", std::to_string(n1));
 }
