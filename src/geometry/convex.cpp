@@ -350,9 +350,8 @@ SharedEdgeCert shared_edge_certificate(std::span<const Vec2> Pi, std::span<const
   return c;
 }
 
-NeighbourResult neighbour_overlap(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const Vec2& Ri,
-                                  const Vec2& Rj, double delta_phi, const SharedEdgeCert& cert,
-                                  double min_area, Overlap& out) {
+NeighbourResult neighbour_chain(std::span<const Vec2> Pi, std::span<const Vec2> Pj, double delta_phi,
+                                const SharedEdgeCert& cert, NeighbourChain& c) {
   if (!(std::abs(delta_phi) <= cert.kappa)) return NeighbourResult::generic;
   const std::size_t ni = Pi.size(), nj = Pj.size();
   const auto i0 = static_cast<std::size_t>(cert.i0), j0 = static_cast<std::size_t>(cert.j0);
@@ -368,27 +367,38 @@ NeighbourResult neighbour_overlap(std::span<const Vec2> Pi, std::span<const Vec2
   const double fx = Pi[i1].x() - Pi[i0].x(), fy = Pi[i1].y() - Pi[i0].y();
   if (!(fx * (Pj[j0].y() - Pi[i0].y()) - fy * (Pj[j0].x() - Pi[i0].x()) < cert.margin_j))
     return NeighbourResult::generic;
+  // The chain's outer vertices must lie outside L_j (the other vertices are, by the
+  // certificate). For a triangle there is one, ip = in.
+  const std::size_t ip = i0 == 0 ? ni - 1 : i0 - 1, in = i1 + 1 == ni ? 0 : i1 + 1;
+  const double dp = dj(Pi[ip]), dn = ni == 3 ? dp : dj(Pi[in]);
+  if (!(dp < 0.0) || !(dn < 0.0)) return NeighbourResult::generic;
+  const std::size_t j2 = j1 + 1 == nj ? 0 : j1 + 1, jp = j0 == 0 ? nj - 1 : j0 - 1;
+  c = NeighbourChain{{ip, i0, i1, in}, {jp, j0, j1, j2}, {dp, d0, d1, dn}};
+  return NeighbourResult::computed;
+}
+
+NeighbourResult neighbour_overlap(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const Vec2& Ri,
+                                  const Vec2& Rj, double delta_phi, const SharedEdgeCert& cert,
+                                  double min_area, Overlap& out) {
+  NeighbourChain c;
+  const NeighbourResult res = neighbour_chain(Pi, Pj, delta_phi, cert, c);
+  if (res != NeighbourResult::computed) return res;
+  const std::size_t j0 = c.b[1], j1 = c.b[2], j2 = c.b[3], jp = c.b[0];
   // P_i ∩ H(L_j): the chain i_prev → i0 → i1 → i_next (the other vertices are outside L_j),
   // as a ring for the Sutherland–Hodgman step; its closing edge joins two outside vertices and
-  // emits nothing, so the emitted points are those of the step on the whole P_i.
-  const std::size_t ip = i0 == 0 ? ni - 1 : i0 - 1, in = i1 + 1 == ni ? 0 : i1 + 1;
+  // emits nothing, so the emitted points are those of the step on the whole P_i (a triangle's
+  // ring is the triangle: ip, i0, i1).
   Ring r0, r1, r2;
-  const std::size_t idx[4] = {ip, i0, i1, in};
-  const std::size_t m = ni == 3 ? 3 : 4;
-  double d[4];
+  const std::size_t m = Pi.size() == 3 ? 3 : 4;
   for (std::size_t k = 0; k < m; ++k) {
-    r0.x[k] = Pi[idx[k]].x();
-    r0.y[k] = Pi[idx[k]].y();
-    r0.lab[k] = static_cast<int>(idx[k]);
-    d[k] = k == 1 ? d0 : (k == 2 ? d1 : dj(Pi[idx[k]]));
+    r0.x[k] = Pi[c.a[k]].x();
+    r0.y[k] = Pi[c.a[k]].y();
+    r0.lab[k] = static_cast<int>(c.a[k]);
   }
-  // The chain's outer vertices must lie outside L_j (for a triangle there is one, ip = in; d[2]
-  // is then i1's).
-  if (!(d[0] < 0.0) || (m == 4 && !(d[3] < 0.0))) return NeighbourResult::generic;
   r0.n = m;
   {
     // The Sutherland–Hodgman step of ring_clip with the distances already known.
-    const std::size_t o = ring_clip_known(r0, d, -static_cast<int>(j0) - 1, r1);
+    const std::size_t o = ring_clip_known(r0, c.d, -static_cast<int>(j0) - 1, r1);
     if (o < 3) {
       out = Overlap{};
       return NeighbourResult::computed;
@@ -397,16 +407,15 @@ NeighbourResult neighbour_overlap(std::span<const Vec2> Pi, std::span<const Vec2
   // Then j's edges after and before the shared one, in the order of overlap_from_edge.
   Ring* cur = &r1;
   Ring* nxt = &r2;
-  const std::size_t j2 = j1 + 1 == nj ? 0 : j1 + 1, jp = j0 == 0 ? nj - 1 : j0 - 1;
   const std::size_t edges[2][2] = {{j1, j2}, {jp, j0}};
   for (const auto& e : edges) {
-    const StepResult res = ring_clip(*cur, Pj[e[0]].x(), Pj[e[0]].y(), Pj[e[1]].x(), Pj[e[1]].y(),
-                                     -static_cast<int>(e[0]) - 1, *nxt);
-    if (res == StepResult::empty) {
+    const StepResult res2 = ring_clip(*cur, Pj[e[0]].x(), Pj[e[0]].y(), Pj[e[1]].x(), Pj[e[1]].y(),
+                                      -static_cast<int>(e[0]) - 1, *nxt);
+    if (res2 == StepResult::empty) {
       out = Overlap{};
       return NeighbourResult::computed;
     }
-    if (res == StepResult::clipped) std::swap(cur, nxt);
+    if (res2 == StepResult::clipped) std::swap(cur, nxt);
   }
   finish_overlap(cur->x, cur->y, cur->lab, cur->n, Ri, Rj, min_area, out);
   return NeighbourResult::computed;

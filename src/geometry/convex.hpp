@@ -96,6 +96,17 @@ enum class NeighbourResult {
   generic,    ///< the certificate does not apply now: use overlap_from_edge(..., j0)
 };
 
+/// The certificate tests of neighbour_overlap: on `computed`, the overlap is that of the two
+/// three-edge chains around the shared edge, P_i's a[0] → a[1] → a[2] → a[3] (i_prev, i0, i1,
+/// i_next; i_next = i_prev for a triangle) and P_j's b[0] → … → b[3] (j_prev, j0, j1, j_next), and
+/// d holds d_j of a[0 … 3] against P_j's shared-edge line.
+struct NeighbourChain {
+  std::size_t a[4], b[4];
+  double d[4];
+};
+NeighbourResult neighbour_chain(std::span<const Vec2> Pi, std::span<const Vec2> Pj, double delta_phi,
+                                const SharedEdgeCert& cert, NeighbourChain& out);
+
 /// Overlap of two neighbours near their rest configuration, in O(1): when the certificate
 /// holds, O = P_i ∩ P_j is the intersection of the six half-planes of the two shared-edge
 /// lines and the four edges adjacent to them, so only the chain around the shared edge of
