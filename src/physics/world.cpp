@@ -1,6 +1,7 @@
 #include "physics/world.hpp"
 
 #include "physics/fast_math.hpp"
+#include "physics/neighbour_batch.hpp"
 
 #include <fmt/format.h>
 
@@ -185,6 +186,7 @@ World::World(const model::Specimen& sp, const scene::SceneDef& def) : sp_(sp), d
   if (def.effects.beams)
     for (std::uint32_t b = 0; b < nb; ++b) intact_.push_back(b);
   beam_avx2_ = def.run.simd && have_avx2();
+  contact_avx2_ = beam_avx2_;
   rebuild_beam_slots();
   breakable_rank_ = sp.breakable;
   for (std::size_t r = 0; r < breakable_rank_.size(); ++r)
@@ -622,6 +624,54 @@ void World::phase_contacts() {
       for (std::size_t blk = split_[range]; blk < split_[range + 1]; ++blk) {
         const auto t_blk = nt > 1 ? Clock::now() : Clock::time_point{};
         Partial part;
+        auto apply = [&](std::size_t s, const geometry::Overlap& o) {
+          const Pair& pr = pairs_[s];
+          const std::uint32_t i = pr.i, j = pr.j;
+          sep_edge_[s] = -1;
+          const ContactBody bi{{pos_[3 * i], pos_[3 * i + 1]}, {vel_[3 * i], vel_[3 * i + 1]}, vel_[3 * i + 2], mass_[i]};
+          const ContactBody bj{{pos_[3 * j], pos_[3 * j + 1]}, {vel_[3 * j], vel_[3 * j + 1]}, vel_[3 * j + 2], mass_[j]};
+          const ContactForce f = contact_force_scaled<Damping, Friction>(o, bi, bj, grain_contact_, pr.damp_scale);
+          // The serial scatter this replaces did force_i -= f_j: the same as adding -f_j.
+          pair_push_.on_i[s] = Push{-f.f_j.x(), -f.f_j.y(), f.tau_i};
+          pair_push_.on_j[s] = Push{f.f_j.x(), f.f_j.y(), f.tau_j};
+          // Powers at the contact point: elastic part into the "spring", damping parts dissipated.
+          part.a += -f.fn_elastic * f.vn;
+          part.b += -(f.fn_damping * f.vn + f.ft * f.vt);
+          ++part.evaluated;
+          part.multi += o.n_crossings > 2;
+          part.no_chord += o.n_crossings < 2;
+          part.max_area = std::max(part.max_area, o.area);
+        };
+        // With AVX2, tessellation neighbours near their rest shapes go to the lanes of the
+        // vector kernel (overlap and force, neighbour_batch.hpp), a batch at a time, applied in
+        // pair order within the batch; the few it hands back take neighbour_overlap.
+        thread_local NeighbourLanes lanes;
+        lanes.n = 0;
+        auto flush = [&] {
+          if (lanes.n == 0) return;
+          neighbour_contacts_avx2<Damping, Friction>(lanes, grain_contact_, min_area_);
+          for (std::size_t l = 0; l < lanes.n; ++l) {
+            const std::size_t s = lanes.pair[l];
+            if (lanes.status[l] == NeighbourLanes::kContact) {
+              sep_edge_[s] = -1;
+              pair_push_.on_i[s] = Push{-lanes.fjx[l], -lanes.fjy[l], lanes.tau_i[l]};
+              pair_push_.on_j[s] = Push{lanes.fjx[l], lanes.fjy[l], lanes.tau_j[l]};
+              part.a += lanes.p_el[l];
+              part.b += lanes.p_dis[l];
+              ++part.evaluated;
+              part.max_area = std::max(part.max_area, lanes.area[l]);
+            } else if (lanes.status[l] == NeighbourLanes::kHandBack) {
+              const Pair& pr = pairs_[s];
+              const std::uint32_t i = pr.i, j = pr.j;
+              geometry::Overlap o;
+              geometry::neighbour_overlap(polygon(i), polygon(j), {pos_[3 * i], pos_[3 * i + 1]},
+                                          {pos_[3 * j], pos_[3 * j + 1]}, pos_[3 * i + 2] - pos_[3 * j + 2], pr.cert,
+                                          min_area_, o);
+              if (o.valid) apply(s, o);
+            }
+          }
+          lanes.n = 0;
+        };
         const std::size_t end = std::min(m, (blk + 1) * kBlock);
         for (std::size_t s = blk * kBlock; s < end; ++s) {
           const Pair& pr = pairs_[s];
@@ -637,9 +687,22 @@ void World::phase_contacts() {
           auto res = geometry::NeighbourResult::generic;
           if (pr.cert.i0 >= 0) {
             // Tessellation neighbours near their rest shapes: the O(1) test and overlap.
-            res = geometry::neighbour_overlap(pi, pj, Ri, Rj, pos_[3 * i + 2] - pos_[3 * j + 2], pr.cert,
-                                              min_area_, o);
-            if (res == geometry::NeighbourResult::separated) continue;
+            const double dphi = pos_[3 * i + 2] - pos_[3 * j + 2];
+            if (contact_avx2_) {
+              geometry::NeighbourChain ch;
+              res = geometry::neighbour_chain(pi, pj, dphi, pr.cert, ch);
+              if (res == geometry::NeighbourResult::separated) continue;
+              if (res == geometry::NeighbourResult::computed) {
+                if (lanes.add(pi, pj, ch, Ri, Rj, {vel_[3 * i], vel_[3 * i + 1]}, vel_[3 * i + 2],
+                              {vel_[3 * j], vel_[3 * j + 1]}, vel_[3 * j + 2], pr.damp_scale,
+                              static_cast<std::uint32_t>(s)))
+                  flush();
+                continue;
+              }
+            } else {
+              res = geometry::neighbour_overlap(pi, pj, Ri, Rj, dphi, pr.cert, min_area_, o);
+              if (res == geometry::NeighbourResult::separated) continue;
+            }
           } else {
             const double* bxi = box_.data() + 4 * i;
             const double* bxj = box_.data() + 4 * j;
@@ -660,21 +723,9 @@ void World::phase_contacts() {
             }
           }
           if (!o.valid) continue;
-          sep = -1;
-          const ContactBody bi{Ri, {vel_[3 * i], vel_[3 * i + 1]}, vel_[3 * i + 2], mass_[i]};
-          const ContactBody bj{Rj, {vel_[3 * j], vel_[3 * j + 1]}, vel_[3 * j + 2], mass_[j]};
-          const ContactForce f = contact_force_scaled<Damping, Friction>(o, bi, bj, grain_contact_, pr.damp_scale);
-          // The serial scatter this replaces did force_i -= f_j: the same as adding -f_j.
-          pair_push_.on_i[s] = Push{-f.f_j.x(), -f.f_j.y(), f.tau_i};
-          pair_push_.on_j[s] = Push{f.f_j.x(), f.f_j.y(), f.tau_j};
-          // Powers at the contact point: elastic part into the "spring", damping parts dissipated.
-          part.a += -f.fn_elastic * f.vn;
-          part.b += -(f.fn_damping * f.vn + f.ft * f.vt);
-          ++part.evaluated;
-          part.multi += o.n_crossings > 2;
-          part.no_chord += o.n_crossings < 2;
-          part.max_area = std::max(part.max_area, o.area);
+          apply(s, o);
         }
+        flush();
         partial_[blk] = part;
         if (nt > 1) contact_work_[blk] = std::chrono::duration<double>(Clock::now() - t_blk).count();
       }

@@ -19,7 +19,7 @@ struct RunDef {
   std::int64_t max_steps = 100000000;///< hard step limit
   bool stop_when_broken = true;      ///< stop when every weak-line beam is broken
   std::int64_t threads = 0;          ///< worker threads; 0 = hardware concurrency
-  bool simd = true;                  ///< vector kernels where the processor has them (same results)
+  bool simd = true;                  ///< AVX2 kernels where the processor has them (docs/performance.md)
   std::int64_t progress_every = 0;   ///< steps between progress lines; 0 = auto (≈ 1 s)
 };
 

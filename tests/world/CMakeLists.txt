@@ -2,6 +2,6 @@ crackle_test(test_world LABEL unit SOURCES test_integrator.cpp test_world.cpp LI
 # Physics against theory and the determinism hash: seconds each.
 crackle_test(test_world_validation LABEL scene SOURCES test_validation.cpp LIBS crackle_physics crackle_model)
 target_link_libraries(test_world_validation PRIVATE crackle_warnings)
-# The O(1) overlap of neighbours against the clipper and CGAL's exact intersection.
-crackle_test(test_neighbour_overlap LABEL unit SOURCES test_neighbour_overlap.cpp LIBS crackle_geometry crackle_model crackle_scene CGAL::CGAL)
+# The O(1) overlap of neighbours and the AVX2 contact kernel against the clipper and CGAL's exact intersection.
+crackle_test(test_neighbour_overlap LABEL unit SOURCES test_neighbour_overlap.cpp LIBS crackle_geometry crackle_physics crackle_model crackle_scene CGAL::CGAL)
 target_link_libraries(test_neighbour_overlap PRIVATE crackle_warnings)

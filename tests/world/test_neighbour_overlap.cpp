@@ -10,6 +10,9 @@
 #include <vector>
 
 #include "geometry/convex.hpp"
+#include "physics/beam_batch.hpp"
+#include "physics/contact_law.hpp"
+#include "physics/neighbour_batch.hpp"
 #include "cgal_exact.hpp"
 #include "model/build.hpp"
 #include "scene/scene.hpp"
@@ -136,4 +139,118 @@ TEST(NeighbourOverlap, TriangleNeighbourTakesTheFastPath) {
     const double xc = a.x() + (b.x() - a.x()) * a.y() / (a.y() - b.y());
     EXPECT_NEAR(fast.area, 0.5 * (1.0 - xc) * a.y(), 1e-15);
   }
+}
+
+// The AVX2 kernel of the World's bonded-neighbour contacts (physics/neighbour_batch.hpp:
+// overlap, chord normal and force law in one vector pass) on the same kind of motions, with
+// random velocities: lanes it computes agree with neighbour_overlap + contact_force_scaled and
+// with CGAL's exact area to round-off; the lanes it hands back are only those the scalar rules
+// must decide (other than two crossings, or a degenerate chord).
+TEST(NeighbourOverlap, Avx2ContactKernelAgreesWithTheScalarPath) {
+  if (!physics::have_avx2()) GTEST_SKIP() << "this processor has no AVX2";
+  auto def = scene::parse_scene("", "test", {"specimen.length=16", "specimen.height=8", "specimen.seed=4", "plates.side=2", "plates.support_inset=1"});
+  const auto sp = model::build_specimen(def);
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const physics::ContactParams params{1.0, 0.1, 0.3, 0.3, 0.2};
+  constexpr double kMinArea = 1e-10;
+  struct Case {
+    std::vector<Vec2> Pi, Pj;
+    physics::ContactBody bi, bj;
+    double damp;
+    geometry::Overlap ref;
+  };
+  std::vector<Case> batch;
+  static physics::NeighbourLanes lanes;
+  lanes.n = 0;
+  int compared = 0, contacts = 0, none = 0, handed_back = 0;
+  double worst_area = 0.0, worst_force = 0.0, worst_torque = 0.0, worst_power = 0.0;
+  auto check_batch = [&] {
+    physics::neighbour_contacts_avx2<true, true>(lanes, params, kMinArea);
+    for (std::size_t k = 0; k < batch.size(); ++k) {
+      const Case& cs = batch[k];
+      ++compared;
+      const double status = lanes.status[k];
+      if (status == physics::NeighbourLanes::kHandBack) {
+        ++handed_back;
+        ASSERT_TRUE(cs.ref.valid) << "a lane with no contact handed back";
+        ASSERT_NE(cs.ref.n_crossings, 2) << "a two-crossing overlap handed back";
+        continue;
+      }
+      ASSERT_EQ(status == physics::NeighbourLanes::kContact, cs.ref.valid) << lanes.area[k] << " " << cs.ref.area;
+      if (!cs.ref.valid) {
+        ++none;
+        continue;
+      }
+      ++contacts;
+      ASSERT_EQ(cs.ref.n_crossings, 2);
+      const double ex = exact_area(cs.Pi, cs.Pj);
+      const double tol = 1e-12 * std::max(1.0, cs.bi.R.norm() * cs.bi.R.norm());
+      worst_area = std::max(worst_area, std::abs(lanes.area[k] - ex));
+      ASSERT_NEAR(lanes.area[k], cs.ref.area, tol);
+      ASSERT_NEAR(lanes.area[k], ex, tol);
+      const auto f = physics::contact_force_scaled<true, true>(cs.ref, cs.bi, cs.bj, params, cs.damp);
+      // The kernel and the clipper round differently: the area by ≈ 1e-16 l_p², the crossings by
+      // ≈ 1e-16 l_p, so the normal of a chord of length s by ≈ 1e-16/s and the centroid of a
+      // sliver of area A by ≈ 1e-16 l_p³/A. Forces scale with F = E t A/l_c, torques with F l_p;
+      // the bounds below are those (the worst case here reaches about a fifth of them).
+      // F: the elastic force (the total can be 0 when damping cancels it).
+      const double F = f.fn_elastic + std::hypot(f.f_j.x(), f.f_j.y());
+      const double chord = (cs.ref.s2 - cs.ref.s1).norm();
+      const double df = std::hypot(lanes.fjx[k] - f.f_j.x(), lanes.fjy[k] - f.f_j.y());
+      const double dt = std::max(std::abs(lanes.tau_i[k] - f.tau_i), std::abs(lanes.tau_j[k] - f.tau_j));
+      const double dp = std::max(std::abs(lanes.p_el[k] - (-f.fn_elastic * f.vn)),
+                                 std::abs(lanes.p_dis[k] - (-(f.fn_damping * f.vn + f.ft * f.vt))));
+      const double rel = 1e-12 + 1e-14 / chord + 1e-14 / lanes.area[k];
+      worst_force = std::max(worst_force, df / (F * rel));
+      worst_torque = std::max(worst_torque, dt / (F * rel));
+      worst_power = std::max(worst_power, dp / (F * rel));
+      ASSERT_LE(df, F * rel) << "area " << lanes.area[k] << " chord " << chord;
+      ASSERT_LE(dt, F * rel);
+      ASSERT_LE(dp, F * rel);
+    }
+    batch.clear();
+    lanes.n = 0;
+  };
+  for (const auto& b : sp.beams) {
+    const auto Pi0 = sp.initial_polygon(b.i), Pj0 = sp.initial_polygon(b.j);
+    const std::int32_t ia = vertex_at(Pi0, b.edge_a), ib = vertex_at(Pi0, b.edge_b);
+    const std::int32_t ja = vertex_at(Pj0, b.edge_a), jb = vertex_at(Pj0, b.edge_b);
+    if (ia < 0 || ib < 0 || ja < 0 || jb < 0) continue;
+    const auto ni = static_cast<std::int32_t>(Pi0.size()), nj = static_cast<std::int32_t>(Pj0.size());
+    const std::int32_t i0 = (ia + 1) % ni == ib ? ia : ib, j0 = (ja + 1) % nj == jb ? ja : jb;
+    const auto cert = geometry::shared_edge_certificate(Pi0, Pj0, i0, j0);
+    if (cert.i0 < 0) continue;
+    for (int trial = 0; trial < 40; ++trial) {
+      const double scale = std::pow(10.0, -4.0 + 2.7 * (0.5 + 0.5 * u(rng)));
+      const double phi_i = scale * u(rng), phi_j = scale * u(rng);
+      const Vec2 di = scale * Vec2(u(rng), u(rng)), dj = scale * Vec2(u(rng), u(rng));
+      Case c{moved(sp, b.i, di, phi_i), moved(sp, b.j, dj, phi_j),
+             {sp.grains[b.i].centroid + di, 0.01 * Vec2(u(rng), u(rng)), 0.01 * u(rng), 1.0 + 0.3 * u(rng)},
+             {sp.grains[b.j].centroid + dj, 0.01 * Vec2(u(rng), u(rng)), 0.01 * u(rng), 1.0 + 0.3 * u(rng)},
+             0.5 + 0.2 * u(rng),
+             {}};
+      const auto res = geometry::neighbour_overlap(c.Pi, c.Pj, c.bi.R, c.bj.R, phi_i - phi_j, cert, kMinArea, c.ref);
+      geometry::NeighbourChain ch;
+      const auto res_chain = geometry::neighbour_chain(c.Pi, c.Pj, phi_i - phi_j, cert, ch);
+      ASSERT_EQ(static_cast<int>(res_chain), static_cast<int>(res));
+      if (res != geometry::NeighbourResult::computed) continue;
+      const bool full = lanes.add(c.Pi, c.Pj, ch, c.bi.R, c.bj.R, c.bi.v, c.bi.omega, c.bj.v, c.bj.omega, c.damp,
+                                  static_cast<std::uint32_t>(batch.size()));
+      batch.push_back(std::move(c));
+      // Batches of every length up to full, so that the padding lanes are exercised.
+      if (full || batch.size() == static_cast<std::size_t>(5 + trial % 7)) check_batch();
+    }
+  }
+  check_batch();
+  EXPECT_GT(contacts, 1000);
+  EXPECT_GT(none, 10);
+  EXPECT_LT(handed_back, compared / 50) << "the kernel computes nearly every overlap itself";
+  RecordProperty("compared", compared);
+  RecordProperty("handed_back", handed_back);
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.3e", worst_area);
+  RecordProperty("worst_area_vs_exact", buf);
+  std::snprintf(buf, sizeof buf, "%.3e / %.3e / %.3e", worst_force, worst_torque, worst_power);
+  RecordProperty("worst_force_torque_power_over_bound", buf);
 }
