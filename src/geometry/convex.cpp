@@ -350,6 +350,15 @@ SharedEdgeCert shared_edge_certificate(std::span<const Vec2> Pi, std::span<const
   return c;
 }
 
+ChainIndex chain_index(const SharedEdgeCert& cert, std::size_t ni, std::size_t nj) {
+  const auto i0 = static_cast<std::size_t>(cert.i0), j0 = static_cast<std::size_t>(cert.j0);
+  const std::size_t i1 = i0 + 1 == ni ? 0 : i0 + 1, j1 = j0 + 1 == nj ? 0 : j0 + 1;
+  const std::size_t ip = i0 == 0 ? ni - 1 : i0 - 1, in = i1 + 1 == ni ? 0 : i1 + 1;
+  const std::size_t j2 = j1 + 1 == nj ? 0 : j1 + 1, jp = j0 == 0 ? nj - 1 : j0 - 1;
+  auto u16 = [](std::size_t k) { return static_cast<std::uint16_t>(k); };
+  return ChainIndex{{u16(ip), u16(i0), u16(i1), u16(in)}, {u16(jp), u16(j0), u16(j1), u16(j2)}};
+}
+
 NeighbourResult neighbour_chain(std::span<const Vec2> Pi, std::span<const Vec2> Pj, double delta_phi,
                                 const SharedEdgeCert& cert, NeighbourChain& c) {
   if (!(std::abs(delta_phi) <= cert.kappa)) return NeighbourResult::generic;

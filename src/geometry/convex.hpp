@@ -107,6 +107,13 @@ struct NeighbourChain {
 NeighbourResult neighbour_chain(std::span<const Vec2> Pi, std::span<const Vec2> Pj, double delta_phi,
                                 const SharedEdgeCert& cert, NeighbourChain& out);
 
+/// The chains' vertex indices alone (NeighbourChain::a, b): they depend only on the certificate
+/// and the polygons' vertex counts, so a pair list can keep them.
+struct ChainIndex {
+  std::uint16_t a[4], b[4];
+};
+ChainIndex chain_index(const SharedEdgeCert& cert, std::size_t ni, std::size_t nj);
+
 /// Overlap of two neighbours near their rest configuration, in O(1): when the certificate
 /// holds, O = P_i ∩ P_j is the intersection of the six half-planes of the two shared-edge
 /// lines and the four edges adjacent to them, so only the chain around the shared edge of

@@ -4,9 +4,9 @@
 
 namespace crackle::physics {
 
-bool NeighbourLanes::add(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const geometry::NeighbourChain& c,
-                         const Vec2& Ri, const Vec2& Rj, const Vec2& vi, double w_i, const Vec2& vj, double w_j,
-                         double damp_scale, std::uint32_t id) {
+bool NeighbourLanes::add(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const geometry::ChainIndex& c,
+                         const geometry::SharedEdgeCert& cert, double delta_phi, const Vec2& Ri, const Vec2& Rj,
+                         const Vec2& vi, double w_i, const Vec2& vj, double w_j, double damp_scale, std::uint32_t id) {
   const std::size_t l = n;
   const Vec2 origin = Pi[c.a[1]];
   for (std::size_t k = 0; k < 4; ++k) {
@@ -26,6 +26,10 @@ bool NeighbourLanes::add(std::span<const Vec2> Pi, std::span<const Vec2> Pj, con
   vjy[l] = vj.y();
   wj[l] = w_j;
   damp[l] = damp_scale;
+  kappa[l] = cert.kappa;
+  margin_i[l] = cert.margin_i;
+  margin_j[l] = cert.margin_j;
+  dphi[l] = delta_phi;
   pair[l] = id;
   return ++n == W;
 }
@@ -131,6 +135,14 @@ void group(NeighbourLanes& L, std::size_t l, const ContactParams& p, double min_
   const V dA12 = side(b1x, b1y, fb1x, fb1y, a2x, a2y), dA13 = side(b1x, b1y, fb1x, fb1y, a3x, a3y);
   const V dA20 = side(b2x, b2y, fb2x, fb2y, a0x, a0y), dA21 = side(b2x, b2y, fb2x, fb2y, a1x, a1y);
   const V dA22 = side(b2x, b2y, fb2x, fb2y, a2x, a2y), dA23 = side(b2x, b2y, fb2x, fb2y, a3x, a3y);
+  // The certificate tests of neighbour_chain (d_j of P_i's chain: dA1k, P_j's shared edge is its
+  // line 1; P_i's shared edge is a1 → a2): where they fail, the general clipper decides.
+  const V zero = splat(0.0);
+  const M sep = both(le(dA11, zero), le(dA12, zero));  // L_j separates: no contact
+  const M cert_ok =
+      both(both(le(vabs(load(&L.dphi[l])), load(&L.kappa[l])), lt(dA11, load(&L.margin_i[l]))),
+           either(sep, both(lt(side(a1x, a1y, fa1x, fa1y, b1x, b1y), load(&L.margin_j[l])),
+                            both(lt(dA10, zero), lt(dA13, zero)))));
   // The part of ∂O on P_i: the three chain edges clipped by j's lines. With two crossings it
   // runs from s1 (where ∂P_i enters P_j) to s2 (where it leaves).
   Sums o;
@@ -140,7 +152,6 @@ void group(NeighbourLanes& L, std::size_t l, const ContactParams& p, double min_
   // The part on P_j runs on from s2 along P_j's chain back to s1, through those of its
   // shared-edge ends b1, b2 that lie inside P_i (the certificate puts b0 and b3 outside P_i's
   // shared-edge line). Closing the contour through the same s1, s2 keeps it exactly closed.
-  const V zero = splat(0.0);
   const M in1 = both(both(le(zero, side(a0x, a0y, fa0x, fa0y, b1x, b1y)), le(zero, side(a1x, a1y, fa1x, fa1y, b1x, b1y))),
                      le(zero, side(a2x, a2y, fa2x, fa2y, b1x, b1y)));
   const M in2 = both(both(le(zero, side(a0x, a0y, fa0x, fa0y, b2x, b2y)), le(zero, side(a1x, a1y, fa1x, fa1y, b2x, b2y))),
@@ -163,12 +174,12 @@ void group(NeighbourLanes& L, std::size_t l, const ContactParams& p, double min_
   // Status: no crossing of ∂P_j is no contact (neither chain can lie inside the other under the
   // certificate); two crossings are the generic overlap; anything else goes back.
   const M two = eq(o.n, splat(2.0)), none = eq(o.n, zero);
-  const M contact = both(two, le(splat(min_area), area));
+  const M contact = but_not(both(two, le(splat(min_area), area)), sep);
   // The chord s1 → s2 and its normal n, oriented from i to j (set_normal).
   const V dx = o.s2x - o.s1x, dy = o.s2y - o.s1y;
   const V best = dx * dx + dy * dy;
   const M chord_ok = lt(splat(1e-18) * area, best);
-  const M back = either(but_not(all, either(two, none)), but_not(contact, chord_ok));
+  const M back = but_not(either(but_not(all, either(two, none)), but_not(contact, chord_ok)), sep);
   const V len = vsqrt(sel(chord_ok, best, splat(1.0)));
   V nx = dy / len, ny = (zero - dx) / len;
   const V rix = load(&L.rix[l]), riy = load(&L.riy[l]), rjx = load(&L.rjx[l]), rjy = load(&L.rjy[l]);
@@ -212,8 +223,11 @@ void group(NeighbourLanes& L, std::size_t l, const ContactParams& p, double min_
   store(&L.p_el[l], (zero - fn_el) * vn);
   store(&L.p_dis[l], zero - (fn_damp * vn + ft * vt));
   store(&L.area[l], area);
-  store(&L.status[l], sel(back, splat(NeighbourLanes::kHandBack),
-                          sel(contact, splat(NeighbourLanes::kContact), splat(NeighbourLanes::kNone))));
+  store(&L.status[l],
+        sel(cert_ok,
+            sel(back, splat(NeighbourLanes::kHandBack),
+                sel(contact, splat(NeighbourLanes::kContact), splat(NeighbourLanes::kNone))),
+            splat(NeighbourLanes::kGeneric)));
 }
 
 }  // namespace
@@ -226,6 +240,7 @@ void neighbour_contacts_avx2(NeighbourLanes& L, const ContactParams& p, double m
     for (std::size_t k = 0; k < 4; ++k) L.ax[k][l] = L.ay[k][l] = L.bx[k][l] = L.by[k][l] = 0.0;
     L.rix[l] = L.riy[l] = L.rjx[l] = L.rjy[l] = 0.0;
     L.vix[l] = L.viy[l] = L.wi[l] = L.vjx[l] = L.vjy[l] = L.wj[l] = L.damp[l] = 0.0;
+    L.kappa[l] = L.margin_i[l] = L.margin_j[l] = L.dphi[l] = 0.0;
   }
   for (std::size_t l = 0; l < L.n; l += kLanes) group<Damping, Friction>(L, l, p, min_area);
 }

@@ -1,7 +1,8 @@
 // Contacts of tessellation neighbours near their rest shapes, four pairs per AVX2 instruction:
 // the overlap, its chord normal and the contact force law in one pass.
 //
-// Under the shared-edge certificate (geometry::neighbour_chain) the overlap O = P_i ∩ P_j is the
+// The kernel first makes the certificate tests of geometry::neighbour_chain (lanes where it does
+// not hold come back as kGeneric, for the general clipper). Under the certificate the overlap O = P_i ∩ P_j is the
 // intersection of the two three-edge chains around the shared edge, so ∂O is the part of P_i's
 // three chain edges inside P_j's three half-planes (one segment per edge, by Cyrus–Beck clipping;
 // a segment end cut by a line of P_j is a boundary crossing), closed from the second crossing back
@@ -24,25 +25,28 @@ namespace crackle::physics {
 
 struct NeighbourLanes {
   static constexpr std::size_t W = 64;
-  static constexpr double kNone = 0.0, kContact = 1.0, kHandBack = 2.0;
+  static constexpr double kNone = 0.0, kContact = 1.0, kHandBack = 2.0, kGeneric = 3.0;
   // Inputs, relative to the lane's origin (P_i's shared-edge vertex i0): P_i's chain a[0 … 3],
   // P_j's chain b[0 … 3] (geometry::NeighbourChain), the centres, velocities and angular
   // velocities of i and j, and the pair's damping scale sqrt(m_eff E t).
   alignas(32) double ax[4][W], ay[4][W], bx[4][W], by[4][W];
   alignas(32) double rix[W], riy[W], rjx[W], rjy[W];
   alignas(32) double vix[W], viy[W], wi[W], vjx[W], vjy[W], wj[W], damp[W];
-  // Outputs: status, and for kContact the force on j, the torques, the elastic and dissipated
+  // The certificate (geometry::SharedEdgeCert) and the relative rotation φ_i - φ_j.
+  alignas(32) double kappa[W], margin_i[W], margin_j[W], dphi[W];
+  // Outputs: status (kNone, kContact, kHandBack: neighbour_overlap decides, kGeneric: the
+  // certificate does not hold now), and for kContact the force on j, the torques, the elastic and dissipated
   // powers (as phase_contacts sums them) and the overlap area.
   alignas(32) double status[W], fjx[W], fjy[W], tau_i[W], tau_j[W], p_el[W], p_dis[W], area[W];
   std::uint32_t pair[W];
   std::size_t n = 0;
 
-  /// Appends pair `id`: the chains `c` of P_i and P_j (geometry::neighbour_chain), the bodies'
-  /// centres R, velocities v and angular velocities w, the damping scale. Returns true when the
-  /// lanes are full.
-  bool add(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const geometry::NeighbourChain& c, const Vec2& Ri,
-           const Vec2& Rj, const Vec2& vi, double w_i, const Vec2& vj, double w_j, double damp_scale,
-           std::uint32_t id);
+  /// Appends pair `id` of certified neighbours: their chains `c` (geometry::chain_index), the
+  /// certificate and the relative rotation, the bodies' centres R, velocities v and angular
+  /// velocities w, the damping scale. Returns true when the lanes are full.
+  bool add(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const geometry::ChainIndex& c,
+           const geometry::SharedEdgeCert& cert, double delta_phi, const Vec2& Ri, const Vec2& Rj, const Vec2& vi,
+           double w_i, const Vec2& vj, double w_j, double damp_scale, std::uint32_t id);
 };
 
 /// Lanes 0 … L.n - 1 (the lanes past n up to a multiple of four are zeroed and ignored). Call only

@@ -511,10 +511,11 @@ void World::rebuild_neighbors() {
                 if (!broken_[b] && fx.beams) bonded = true;
               }
             if (!(bonded ? fx.bonded_contacts : fx.contacts)) continue;
-            Pair p{i, j, geometry::SharedEdgeCert{}, 0, damping_scale(mass_[i], mass_[j], grain_contact_)};
+            Pair p{i, j, geometry::SharedEdgeCert{}, {}, 0, damping_scale(mass_[i], mass_[j], grain_contact_)};
             if (beam >= 0) p.cert = shared_[static_cast<std::size_t>(beam)];
             if (p.cert.i0 >= 0) {
               p.first_edge = static_cast<std::uint32_t>(p.cert.j0);
+              p.chain = geometry::chain_index(p.cert, n_vertices_[i], n_vertices_[j]);
             } else {
               // Start clipping with the edge of j that faces i (outward normal closest to the
               // direction to i): it usually cuts most.
@@ -642,9 +643,30 @@ void World::phase_contacts() {
           part.no_chord += o.n_crossings < 2;
           part.max_area = std::max(part.max_area, o.area);
         };
-        // With AVX2, tessellation neighbours near their rest shapes go to the lanes of the
-        // vector kernel (overlap and force, neighbour_batch.hpp), a batch at a time, applied in
-        // pair order within the batch; the few it hands back take neighbour_overlap.
+        // The general clipper, for pairs without a certificate that holds now. Cached separating
+        // edge: most candidate pairs stay separated by the edge line that separated them last step.
+        auto generic = [&](std::size_t s) {
+          const Pair& pr = pairs_[s];
+          const auto pi = polygon(pr.i);
+          const auto pj = polygon(pr.j);
+          std::int32_t& sep = sep_edge_[s];
+          if (sep >= 0) {
+            const auto k = static_cast<std::size_t>(sep);
+            if (k < pi.size() ? geometry::edge_separates(pi, k, pj) : geometry::edge_separates(pj, k - pi.size(), pi))
+              return;
+          }
+          const Vec2 Ri{pos_[3 * pr.i], pos_[3 * pr.i + 1]}, Rj{pos_[3 * pr.j], pos_[3 * pr.j + 1]};
+          const geometry::Overlap o = geometry::overlap_from_edge(pi, pj, Ri, Rj, min_area_, pr.first_edge);
+          if (!o.valid) {
+            sep = geometry::find_separating_edge(pi, pj);
+            return;
+          }
+          apply(s, o);
+        };
+        // With AVX2, every pair of certified tessellation neighbours goes to the lanes of the
+        // vector kernel (certificate tests, overlap and force, neighbour_batch.hpp), a batch at a
+        // time, applied in pair order within the batch; the few lanes it hands back take
+        // neighbour_overlap, those whose certificate does not hold now the general clipper.
         thread_local NeighbourLanes lanes;
         lanes.n = 0;
         auto flush = [&] {
@@ -652,7 +674,8 @@ void World::phase_contacts() {
           neighbour_contacts_avx2<Damping, Friction>(lanes, grain_contact_, min_area_);
           for (std::size_t l = 0; l < lanes.n; ++l) {
             const std::size_t s = lanes.pair[l];
-            if (lanes.status[l] == NeighbourLanes::kContact) {
+            const double status = lanes.status[l];
+            if (status == NeighbourLanes::kContact) {
               sep_edge_[s] = -1;
               pair_push_.on_i[s] = Push{-lanes.fjx[l], -lanes.fjy[l], lanes.tau_i[l]};
               pair_push_.on_j[s] = Push{lanes.fjx[l], lanes.fjy[l], lanes.tau_j[l]};
@@ -660,7 +683,7 @@ void World::phase_contacts() {
               part.b += lanes.p_dis[l];
               ++part.evaluated;
               part.max_area = std::max(part.max_area, lanes.area[l]);
-            } else if (lanes.status[l] == NeighbourLanes::kHandBack) {
+            } else if (status == NeighbourLanes::kHandBack) {
               const Pair& pr = pairs_[s];
               const std::uint32_t i = pr.i, j = pr.j;
               geometry::Overlap o;
@@ -668,6 +691,8 @@ void World::phase_contacts() {
                                           {pos_[3 * j], pos_[3 * j + 1]}, pos_[3 * i + 2] - pos_[3 * j + 2], pr.cert,
                                           min_area_, o);
               if (o.valid) apply(s, o);
+            } else if (status == NeighbourLanes::kGeneric) {
+              generic(s);
             }
           }
           lanes.n = 0;
@@ -679,51 +704,31 @@ void World::phase_contacts() {
           // No force unless a contact is found below.
           pair_push_.on_i[s] = Push{0.0, 0.0, 0.0};
           pair_push_.on_j[s] = Push{0.0, 0.0, 0.0};
-          const auto pi = polygon(i);
-          const auto pj = polygon(j);
-          const Vec2 Ri{pos_[3 * i], pos_[3 * i + 1]}, Rj{pos_[3 * j], pos_[3 * j + 1]};
-          geometry::Overlap o;
-          std::int32_t& sep = sep_edge_[s];
-          auto res = geometry::NeighbourResult::generic;
           if (pr.cert.i0 >= 0) {
             // Tessellation neighbours near their rest shapes: the O(1) test and overlap.
             const double dphi = pos_[3 * i + 2] - pos_[3 * j + 2];
             if (contact_avx2_) {
-              geometry::NeighbourChain ch;
-              res = geometry::neighbour_chain(pi, pj, dphi, pr.cert, ch);
-              if (res == geometry::NeighbourResult::separated) continue;
-              if (res == geometry::NeighbourResult::computed) {
-                if (lanes.add(pi, pj, ch, Ri, Rj, {vel_[3 * i], vel_[3 * i + 1]}, vel_[3 * i + 2],
-                              {vel_[3 * j], vel_[3 * j + 1]}, vel_[3 * j + 2], pr.damp_scale,
-                              static_cast<std::uint32_t>(s)))
-                  flush();
-                continue;
-              }
-            } else {
-              res = geometry::neighbour_overlap(pi, pj, Ri, Rj, dphi, pr.cert, min_area_, o);
-              if (res == geometry::NeighbourResult::separated) continue;
+              if (lanes.add(polygon(i), polygon(j), pr.chain, pr.cert, dphi, {pos_[3 * i], pos_[3 * i + 1]},
+                            {pos_[3 * j], pos_[3 * j + 1]}, {vel_[3 * i], vel_[3 * i + 1]}, vel_[3 * i + 2],
+                            {vel_[3 * j], vel_[3 * j + 1]}, vel_[3 * j + 2], pr.damp_scale,
+                            static_cast<std::uint32_t>(s)))
+                flush();
+              continue;
+            }
+            geometry::Overlap o;
+            const auto res = geometry::neighbour_overlap(polygon(i), polygon(j), {pos_[3 * i], pos_[3 * i + 1]},
+                                                         {pos_[3 * j], pos_[3 * j + 1]}, dphi, pr.cert, min_area_, o);
+            if (res == geometry::NeighbourResult::separated) continue;
+            if (res == geometry::NeighbourResult::computed) {
+              if (o.valid) apply(s, o);
+              continue;
             }
           } else {
             const double* bxi = box_.data() + 4 * i;
             const double* bxj = box_.data() + 4 * j;
             if (bxi[0] > bxj[2] || bxj[0] > bxi[2] || bxi[1] > bxj[3] || bxj[1] > bxi[3]) continue;
           }
-          if (res == geometry::NeighbourResult::generic) {
-            // Cached separating edge: most candidate pairs stay separated by the edge line that
-            // separated them last step.
-            if (sep >= 0) {
-              const auto k = static_cast<std::size_t>(sep);
-              if (k < pi.size() ? geometry::edge_separates(pi, k, pj) : geometry::edge_separates(pj, k - pi.size(), pi))
-                continue;
-            }
-            o = geometry::overlap_from_edge(pi, pj, Ri, Rj, min_area_, pr.first_edge);
-            if (!o.valid) {
-              sep = geometry::find_separating_edge(pi, pj);
-              continue;
-            }
-          }
-          if (!o.valid) continue;
-          apply(s, o);
+          generic(s);
         }
         flush();
         partial_[blk] = part;

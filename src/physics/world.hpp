@@ -212,6 +212,7 @@ class World {
   struct Pair {
     std::uint32_t i, j;
     geometry::SharedEdgeCert cert;  // i0 < 0: not tessellation neighbours (or no certificate)
+    geometry::ChainIndex chain;     // with a certificate: the chains around the shared edge
     std::uint32_t first_edge;  // edge of j the generic clipping starts with
     double damp_scale;       // sqrt(m_eff E t), see contact_force_scaled
   };

@@ -142,8 +142,9 @@ TEST(NeighbourOverlap, TriangleNeighbourTakesTheFastPath) {
 }
 
 // The AVX2 kernel of the World's bonded-neighbour contacts (physics/neighbour_batch.hpp:
-// overlap, chord normal and force law in one vector pass) on the same kind of motions, with
-// random velocities: lanes it computes agree with neighbour_overlap + contact_force_scaled and
+// certificate tests, overlap, chord normal and force law in one vector pass) on the same kind of
+// motions, with random velocities: its certificate decisions are neighbour_chain's, the lanes it
+// computes agree with neighbour_overlap + contact_force_scaled and
 // with CGAL's exact area to round-off; the lanes it hands back are only those the scalar rules
 // must decide (other than two crossings, or a degenerate chord).
 TEST(NeighbourOverlap, Avx2ContactKernelAgreesWithTheScalarPath) {
@@ -158,12 +159,13 @@ TEST(NeighbourOverlap, Avx2ContactKernelAgreesWithTheScalarPath) {
     std::vector<Vec2> Pi, Pj;
     physics::ContactBody bi, bj;
     double damp;
+    geometry::NeighbourResult res;
     geometry::Overlap ref;
   };
   std::vector<Case> batch;
   static physics::NeighbourLanes lanes;
   lanes.n = 0;
-  int compared = 0, contacts = 0, none = 0, handed_back = 0;
+  int compared = 0, contacts = 0, none = 0, handed_back = 0, separated = 0, generic = 0;
   double worst_area = 0.0, worst_force = 0.0, worst_torque = 0.0, worst_power = 0.0;
   auto check_batch = [&] {
     physics::neighbour_contacts_avx2<true, true>(lanes, params, kMinArea);
@@ -171,6 +173,18 @@ TEST(NeighbourOverlap, Avx2ContactKernelAgreesWithTheScalarPath) {
       const Case& cs = batch[k];
       ++compared;
       const double status = lanes.status[k];
+      // The certificate tests: the same decisions as neighbour_chain's.
+      if (cs.res == geometry::NeighbourResult::generic) {
+        ++generic;
+        ASSERT_EQ(status, physics::NeighbourLanes::kGeneric);
+        continue;
+      }
+      ASSERT_NE(status, physics::NeighbourLanes::kGeneric);
+      if (cs.res == geometry::NeighbourResult::separated) {
+        ++separated;
+        ASSERT_EQ(status, physics::NeighbourLanes::kNone);
+        continue;
+      }
       if (status == physics::NeighbourLanes::kHandBack) {
         ++handed_back;
         ASSERT_TRUE(cs.ref.valid) << "a lane with no contact handed back";
@@ -229,14 +243,12 @@ TEST(NeighbourOverlap, Avx2ContactKernelAgreesWithTheScalarPath) {
              {sp.grains[b.i].centroid + di, 0.01 * Vec2(u(rng), u(rng)), 0.01 * u(rng), 1.0 + 0.3 * u(rng)},
              {sp.grains[b.j].centroid + dj, 0.01 * Vec2(u(rng), u(rng)), 0.01 * u(rng), 1.0 + 0.3 * u(rng)},
              0.5 + 0.2 * u(rng),
+             geometry::NeighbourResult::generic,
              {}};
-      const auto res = geometry::neighbour_overlap(c.Pi, c.Pj, c.bi.R, c.bj.R, phi_i - phi_j, cert, kMinArea, c.ref);
-      geometry::NeighbourChain ch;
-      const auto res_chain = geometry::neighbour_chain(c.Pi, c.Pj, phi_i - phi_j, cert, ch);
-      ASSERT_EQ(static_cast<int>(res_chain), static_cast<int>(res));
-      if (res != geometry::NeighbourResult::computed) continue;
-      const bool full = lanes.add(c.Pi, c.Pj, ch, c.bi.R, c.bj.R, c.bi.v, c.bi.omega, c.bj.v, c.bj.omega, c.damp,
-                                  static_cast<std::uint32_t>(batch.size()));
+      c.res = geometry::neighbour_overlap(c.Pi, c.Pj, c.bi.R, c.bj.R, phi_i - phi_j, cert, kMinArea, c.ref);
+      const auto chain = geometry::chain_index(cert, c.Pi.size(), c.Pj.size());
+      const bool full = lanes.add(c.Pi, c.Pj, chain, cert, phi_i - phi_j, c.bi.R, c.bj.R, c.bi.v, c.bi.omega, c.bj.v,
+                                  c.bj.omega, c.damp, static_cast<std::uint32_t>(batch.size()));
       batch.push_back(std::move(c));
       // Batches of every length up to full, so that the padding lanes are exercised.
       if (full || batch.size() == static_cast<std::size_t>(5 + trial % 7)) check_batch();
@@ -245,9 +257,13 @@ TEST(NeighbourOverlap, Avx2ContactKernelAgreesWithTheScalarPath) {
   check_batch();
   EXPECT_GT(contacts, 1000);
   EXPECT_GT(none, 10);
+  EXPECT_GT(separated, 100);
+  EXPECT_GT(generic, 10);
   EXPECT_LT(handed_back, compared / 50) << "the kernel computes nearly every overlap itself";
   RecordProperty("compared", compared);
   RecordProperty("handed_back", handed_back);
+  RecordProperty("separated", separated);
+  RecordProperty("generic", generic);
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.3e", worst_area);
   RecordProperty("worst_area_vs_exact", buf);
