@@ -4,36 +4,6 @@
 
 namespace crackle::physics {
 
-bool NeighbourLanes::add(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const geometry::ChainIndex& c,
-                         const geometry::SharedEdgeCert& cert, double delta_phi, const Vec2& Ri, const Vec2& Rj,
-                         const Vec2& vi, double w_i, const Vec2& vj, double w_j, double damp_scale, std::uint32_t id) {
-  const std::size_t l = n;
-  const Vec2 origin = Pi[c.a[1]];
-  for (std::size_t k = 0; k < 4; ++k) {
-    ax[k][l] = Pi[c.a[k]].x() - origin.x();
-    ay[k][l] = Pi[c.a[k]].y() - origin.y();
-    bx[k][l] = Pj[c.b[k]].x() - origin.x();
-    by[k][l] = Pj[c.b[k]].y() - origin.y();
-  }
-  rix[l] = Ri.x() - origin.x();
-  riy[l] = Ri.y() - origin.y();
-  rjx[l] = Rj.x() - origin.x();
-  rjy[l] = Rj.y() - origin.y();
-  vix[l] = vi.x();
-  viy[l] = vi.y();
-  wi[l] = w_i;
-  vjx[l] = vj.x();
-  vjy[l] = vj.y();
-  wj[l] = w_j;
-  damp[l] = damp_scale;
-  kappa[l] = cert.kappa;
-  margin_i[l] = cert.margin_i;
-  margin_j[l] = cert.margin_j;
-  dphi[l] = delta_phi;
-  pair[l] = id;
-  return ++n == W;
-}
-
 // Everything here is compiled for AVX2 and only called when have_avx2() (beam_batch.hpp).
 #pragma GCC push_options
 #pragma GCC target("avx2")
@@ -215,14 +185,16 @@ void group(NeighbourLanes& L, std::size_t l, const ContactParams& p, double min_
       ft = sel(lt(zero, vt), zero - mag, sel(lt(vt, zero), mag, zero));
     }
   }
+  // Lanes without a contact (and those handed back) get zeros: the caller adds them unread.
+  const M on = but_not(both(contact, cert_ok), back);
   const V fjx = fn * nx + ft * tx, fjy = fn * ny + ft * ty;
-  store(&L.fjx[l], fjx);
-  store(&L.fjy[l], fjy);
-  store(&L.tau_j[l], ajx * fjy - ajy * fjx);
-  store(&L.tau_i[l], zero - (aix * fjy - aiy * fjx));
-  store(&L.p_el[l], (zero - fn_el) * vn);
-  store(&L.p_dis[l], zero - (fn_damp * vn + ft * vt));
-  store(&L.area[l], area);
+  store(&L.fjx[l], keep(on, fjx));
+  store(&L.fjy[l], keep(on, fjy));
+  store(&L.tau_j[l], keep(on, ajx * fjy - ajy * fjx));
+  store(&L.tau_i[l], keep(on, zero - (aix * fjy - aiy * fjx)));
+  store(&L.p_el[l], keep(on, (zero - fn_el) * vn));
+  store(&L.p_dis[l], keep(on, zero - (fn_damp * vn + ft * vt)));
+  store(&L.area[l], keep(on, area));
   store(&L.status[l],
         sel(cert_ok,
             sel(back, splat(NeighbourLanes::kHandBack),

@@ -35,8 +35,8 @@ struct NeighbourLanes {
   // The certificate (geometry::SharedEdgeCert) and the relative rotation φ_i - φ_j.
   alignas(32) double kappa[W], margin_i[W], margin_j[W], dphi[W];
   // Outputs: status (kNone, kContact, kHandBack: neighbour_overlap decides, kGeneric: the
-  // certificate does not hold now), and for kContact the force on j, the torques, the elastic and dissipated
-  // powers (as phase_contacts sums them) and the overlap area.
+  // certificate does not hold now), and for kContact the force on j, the torques, the elastic and
+  // dissipated powers (as phase_contacts sums them) and the overlap area; zeros otherwise.
   alignas(32) double status[W], fjx[W], fjy[W], tau_i[W], tau_j[W], p_el[W], p_dis[W], area[W];
   std::uint32_t pair[W];
   std::size_t n = 0;
@@ -51,6 +51,36 @@ struct NeighbourLanes {
 
 /// Lanes 0 … L.n - 1 (the lanes past n up to a multiple of four are zeroed and ignored). Call only
 /// when have_avx2().
+inline bool NeighbourLanes::add(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const geometry::ChainIndex& c,
+                         const geometry::SharedEdgeCert& cert, double delta_phi, const Vec2& Ri, const Vec2& Rj,
+                         const Vec2& vi, double w_i, const Vec2& vj, double w_j, double damp_scale, std::uint32_t id) {
+  const std::size_t l = n;
+  const Vec2 origin = Pi[c.a[1]];
+  for (std::size_t k = 0; k < 4; ++k) {
+    ax[k][l] = Pi[c.a[k]].x() - origin.x();
+    ay[k][l] = Pi[c.a[k]].y() - origin.y();
+    bx[k][l] = Pj[c.b[k]].x() - origin.x();
+    by[k][l] = Pj[c.b[k]].y() - origin.y();
+  }
+  rix[l] = Ri.x() - origin.x();
+  riy[l] = Ri.y() - origin.y();
+  rjx[l] = Rj.x() - origin.x();
+  rjy[l] = Rj.y() - origin.y();
+  vix[l] = vi.x();
+  viy[l] = vi.y();
+  wi[l] = w_i;
+  vjx[l] = vj.x();
+  vjy[l] = vj.y();
+  wj[l] = w_j;
+  damp[l] = damp_scale;
+  kappa[l] = cert.kappa;
+  margin_i[l] = cert.margin_i;
+  margin_j[l] = cert.margin_j;
+  dphi[l] = delta_phi;
+  pair[l] = id;
+  return ++n == W;
+}
+
 template <bool Damping, bool Friction>
 void neighbour_contacts_avx2(NeighbourLanes& L, const ContactParams& p, double min_area);
 

@@ -675,25 +675,29 @@ void World::phase_contacts() {
           for (std::size_t l = 0; l < lanes.n; ++l) {
             const std::size_t s = lanes.pair[l];
             const double status = lanes.status[l];
-            if (status == NeighbourLanes::kContact) {
-              sep_edge_[s] = -1;
-              pair_push_.on_i[s] = Push{-lanes.fjx[l], -lanes.fjy[l], lanes.tau_i[l]};
-              pair_push_.on_j[s] = Push{lanes.fjx[l], lanes.fjy[l], lanes.tau_j[l]};
-              part.a += lanes.p_el[l];
-              part.b += lanes.p_dis[l];
-              ++part.evaluated;
-              part.max_area = std::max(part.max_area, lanes.area[l]);
-            } else if (status == NeighbourLanes::kHandBack) {
+            if (status >= NeighbourLanes::kHandBack) {  // rare: decided by the scalar rules
               const Pair& pr = pairs_[s];
               const std::uint32_t i = pr.i, j = pr.j;
+              if (status == NeighbourLanes::kGeneric) {
+                generic(s);
+                continue;
+              }
               geometry::Overlap o;
               geometry::neighbour_overlap(polygon(i), polygon(j), {pos_[3 * i], pos_[3 * i + 1]},
                                           {pos_[3 * j], pos_[3 * j + 1]}, pos_[3 * i + 2] - pos_[3 * j + 2], pr.cert,
                                           min_area_, o);
               if (o.valid) apply(s, o);
-            } else if (status == NeighbourLanes::kGeneric) {
-              generic(s);
+              continue;
             }
+            // kContact or kNone, without a branch: a lane with no contact holds zeros.
+            const bool contact = status == NeighbourLanes::kContact;
+            sep_edge_[s] = contact ? -1 : sep_edge_[s];
+            pair_push_.on_i[s] = Push{-lanes.fjx[l], -lanes.fjy[l], lanes.tau_i[l]};
+            pair_push_.on_j[s] = Push{lanes.fjx[l], lanes.fjy[l], lanes.tau_j[l]};
+            part.a += lanes.p_el[l];
+            part.b += lanes.p_dis[l];
+            part.evaluated += contact;
+            part.max_area = std::max(part.max_area, lanes.area[l]);
           }
           lanes.n = 0;
         };
