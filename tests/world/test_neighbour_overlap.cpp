@@ -40,6 +40,17 @@ std::int32_t vertex_at(const std::vector<Vec2>& P, const Vec2& x) {
   return -1;
 }
 
+/// The certificate of beam b's two cells from their rest shapes (i0 < 0: none).
+geometry::SharedEdgeCert certificate(const model::Specimen& sp, const model::Beam& b) {
+  const auto Pi0 = sp.initial_polygon(b.i), Pj0 = sp.initial_polygon(b.j);
+  const std::int32_t ia = vertex_at(Pi0, b.edge_a), ib = vertex_at(Pi0, b.edge_b);
+  const std::int32_t ja = vertex_at(Pj0, b.edge_a), jb = vertex_at(Pj0, b.edge_b);
+  if (ia < 0 || ib < 0 || ja < 0 || jb < 0) return {};
+  const auto ni = static_cast<std::int32_t>(Pi0.size()), nj = static_cast<std::int32_t>(Pj0.size());
+  const std::int32_t i0 = (ia + 1) % ni == ib ? ia : ib, j0 = (ja + 1) % nj == jb ? ja : jb;
+  return geometry::shared_edge_certificate(Pi0, Pj0, i0, j0);
+}
+
 }  // namespace
 
 TEST(NeighbourOverlap, AgreesWithTheClipperAndWithExactAreas) {
@@ -50,13 +61,7 @@ TEST(NeighbourOverlap, AgreesWithTheClipperAndWithExactAreas) {
   int separated = 0, computed = 0, generic = 0, certified = 0, valid = 0;
   double worst_area = 0.0, worst_exact = 0.0;
   for (const auto& b : sp.beams) {
-    const auto Pi0 = sp.initial_polygon(b.i), Pj0 = sp.initial_polygon(b.j);
-    const std::int32_t ia = vertex_at(Pi0, b.edge_a), ib = vertex_at(Pi0, b.edge_b);
-    const std::int32_t ja = vertex_at(Pj0, b.edge_a), jb = vertex_at(Pj0, b.edge_b);
-    if (ia < 0 || ib < 0 || ja < 0 || jb < 0) continue;
-    const auto ni = static_cast<std::int32_t>(Pi0.size()), nj = static_cast<std::int32_t>(Pj0.size());
-    const std::int32_t i0 = (ia + 1) % ni == ib ? ia : ib, j0 = (ja + 1) % nj == jb ? ja : jb;
-    const auto cert = geometry::shared_edge_certificate(Pi0, Pj0, i0, j0);
+    const auto cert = certificate(sp, b);
     if (cert.i0 < 0) continue;
     ++certified;
     for (int trial = 0; trial < 40; ++trial) {
@@ -79,7 +84,7 @@ TEST(NeighbourOverlap, AgreesWithTheClipperAndWithExactAreas) {
         continue;
       }
       ++computed;
-      const auto ref = geometry::overlap_from_edge(Pi, Pj, Ri, Rj, 1e-10, static_cast<std::size_t>(j0));
+      const auto ref = geometry::overlap_from_edge(Pi, Pj, Ri, Rj, 1e-10, static_cast<std::size_t>(cert.j0));
       ASSERT_EQ(fast.valid, ref.valid) << fast.area << " " << ref.area;
       if (!fast.valid) continue;
       ++valid;
@@ -227,13 +232,7 @@ TEST(NeighbourOverlap, Avx2ContactKernelAgreesWithTheScalarPath) {
     lanes.n = 0;
   };
   for (const auto& b : sp.beams) {
-    const auto Pi0 = sp.initial_polygon(b.i), Pj0 = sp.initial_polygon(b.j);
-    const std::int32_t ia = vertex_at(Pi0, b.edge_a), ib = vertex_at(Pi0, b.edge_b);
-    const std::int32_t ja = vertex_at(Pj0, b.edge_a), jb = vertex_at(Pj0, b.edge_b);
-    if (ia < 0 || ib < 0 || ja < 0 || jb < 0) continue;
-    const auto ni = static_cast<std::int32_t>(Pi0.size()), nj = static_cast<std::int32_t>(Pj0.size());
-    const std::int32_t i0 = (ia + 1) % ni == ib ? ia : ib, j0 = (ja + 1) % nj == jb ? ja : jb;
-    const auto cert = geometry::shared_edge_certificate(Pi0, Pj0, i0, j0);
+    const auto cert = certificate(sp, b);
     if (cert.i0 < 0) continue;
     for (int trial = 0; trial < 40; ++trial) {
       const double scale = std::pow(10.0, -4.0 + 2.7 * (0.5 + 0.5 * u(rng)));
