@@ -185,8 +185,7 @@ World::World(const model::Specimen& sp, const scene::SceneDef& def) : sp_(sp), d
   }
   if (def.effects.beams)
     for (std::uint32_t b = 0; b < nb; ++b) intact_.push_back(b);
-  beam_avx2_ = def.run.simd && have_avx2();
-  contact_avx2_ = beam_avx2_;
+  avx2_ = def.run.simd && have_avx2();
   rebuild_beam_slots();
   breakable_rank_ = sp.breakable;
   for (std::size_t r = 0; r < breakable_rank_.size(); ++r)
@@ -563,7 +562,7 @@ void World::phase_beams() {
   partial_.resize(std::max(partial_.size(), nblk));
   const BeamBatch batch{slot_.data(), &lanes_, pos_.data(), vel_.data(), eta_, beam_push_.on_i.data(),
                         beam_push_.on_j.data()};
-  const bool avx2 = beam_avx2_;
+  const bool avx2 = avx2_;
 #pragma omp parallel for schedule(static) if (m > kParallelMin)
   for (std::size_t blk = 0; blk < nblk; ++blk) {
     double u = 0.0, p = 0.0;
@@ -711,7 +710,7 @@ void World::phase_contacts() {
           if (pr.cert.i0 >= 0) {
             // Tessellation neighbours near their rest shapes: the O(1) test and overlap.
             const double dphi = pos_[3 * i + 2] - pos_[3 * j + 2];
-            if (contact_avx2_) {
+            if (avx2_) {
               if (lanes.add(polygon(i), polygon(j), pr.chain, pr.cert, dphi, {pos_[3 * i], pos_[3 * i + 1]},
                             {pos_[3 * j], pos_[3 * j + 1]}, {vel_[3 * i], vel_[3 * i + 1]}, vel_[3 * i + 2],
                             {vel_[3 * j], vel_[3 * j + 1]}, vel_[3 * j + 2], pr.damp_scale,

@@ -186,8 +186,9 @@ class World {
   std::vector<std::uint32_t> intact_;  // intact beam ids, ascending
   std::vector<BeamSlot> slot_;
   BeamLanes lanes_;         // slot_ as one array per quantity, for the AVX2 kernel
-  bool beam_avx2_ = false;  // the processor runs beam_batch_avx2 (the same results, faster)
-  bool contact_avx2_ = false;  // bonded-neighbour contacts by neighbour_contacts_avx2
+  // run.simd and the processor has AVX2: beams by beam_batch_avx2 (bit for bit the scalar law),
+  // certified-neighbour contacts by neighbour_contacts_avx2 (the same to round-off)
+  bool avx2_ = false;
   /// The items' pushes, laid out so that each grain sums its own in ascending item order —
   /// the order of a serial scatter over the items, so the sums are the same bit for bit
   /// whatever the thread count. Items are sorted by (i, j): for grain g the items where g is j
