@@ -1,5 +1,5 @@
 // The beam force law over many beams at once: the World's beams phase. Two kernels compute the
-// same numbers bit for bit (tests/physics/test_beam_batch.cpp checks it): a scalar loop over
+// same numbers bit for bit (tests/physics/beam_batch_test.cpp checks it): a scalar loop over
 // beam_force_e0, and an AVX2 kernel, four beams per instruction, chosen at run time when the
 // processor has AVX2. The AVX2 kernel performs, lane by lane, the very IEEE operations of
 // beam_force_e0 in the same order (additions, multiplications, divisions and square roots are
