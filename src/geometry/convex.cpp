@@ -359,12 +359,13 @@ ChainIndex chain_index(const SharedEdgeCert& cert, std::size_t ni, std::size_t n
   return ChainIndex{{u16(ip), u16(i0), u16(i1), u16(in)}, {u16(jp), u16(j0), u16(j1), u16(j2)}};
 }
 
-NeighbourResult neighbour_chain(std::span<const Vec2> Pi, std::span<const Vec2> Pj, double delta_phi,
-                                const SharedEdgeCert& cert, NeighbourChain& c) {
+NeighbourResult neighbour_overlap(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const Vec2& Ri,
+                                  const Vec2& Rj, double delta_phi, const SharedEdgeCert& cert,
+                                  double min_area, Overlap& out) {
   if (!(std::abs(delta_phi) <= cert.kappa)) return NeighbourResult::generic;
-  const std::size_t ni = Pi.size(), nj = Pj.size();
-  const auto i0 = static_cast<std::size_t>(cert.i0), j0 = static_cast<std::size_t>(cert.j0);
-  const std::size_t i1 = i0 + 1 == ni ? 0 : i0 + 1, j1 = j0 + 1 == nj ? 0 : j0 + 1;
+  const ChainIndex c = chain_index(cert, Pi.size(), Pj.size());
+  const std::size_t ip = c.a[0], i0 = c.a[1], i1 = c.a[2], in = c.a[3];
+  const std::size_t jp = c.b[0], j0 = c.b[1], j1 = c.b[2], j2 = c.b[3];
   // d_j of i's shared-edge end points (the same expression as ring_clip's).
   const double ax = Pj[j0].x(), ay = Pj[j0].y();
   const double ex = Pj[j1].x() - ax, ey = Pj[j1].y() - ay;
@@ -378,21 +379,9 @@ NeighbourResult neighbour_chain(std::span<const Vec2> Pi, std::span<const Vec2> 
     return NeighbourResult::generic;
   // The chain's outer vertices must lie outside L_j (the other vertices are, by the
   // certificate). For a triangle there is one, ip = in.
-  const std::size_t ip = i0 == 0 ? ni - 1 : i0 - 1, in = i1 + 1 == ni ? 0 : i1 + 1;
-  const double dp = dj(Pi[ip]), dn = ni == 3 ? dp : dj(Pi[in]);
+  const double dp = dj(Pi[ip]), dn = Pi.size() == 3 ? dp : dj(Pi[in]);
   if (!(dp < 0.0) || !(dn < 0.0)) return NeighbourResult::generic;
-  const std::size_t j2 = j1 + 1 == nj ? 0 : j1 + 1, jp = j0 == 0 ? nj - 1 : j0 - 1;
-  c = NeighbourChain{{ip, i0, i1, in}, {jp, j0, j1, j2}, {dp, d0, d1, dn}};
-  return NeighbourResult::computed;
-}
-
-NeighbourResult neighbour_overlap(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const Vec2& Ri,
-                                  const Vec2& Rj, double delta_phi, const SharedEdgeCert& cert,
-                                  double min_area, Overlap& out) {
-  NeighbourChain c;
-  const NeighbourResult res = neighbour_chain(Pi, Pj, delta_phi, cert, c);
-  if (res != NeighbourResult::computed) return res;
-  const std::size_t j0 = c.b[1], j1 = c.b[2], j2 = c.b[3], jp = c.b[0];
+  const double d[4] = {dp, d0, d1, dn};
   // P_i ∩ H(L_j): the chain i_prev → i0 → i1 → i_next (the other vertices are outside L_j),
   // as a ring for the Sutherland–Hodgman step; its closing edge joins two outside vertices and
   // emits nothing, so the emitted points are those of the step on the whole P_i (a triangle's
@@ -407,7 +396,7 @@ NeighbourResult neighbour_overlap(std::span<const Vec2> Pi, std::span<const Vec2
   r0.n = m;
   {
     // The Sutherland–Hodgman step of ring_clip with the distances already known.
-    const std::size_t o = ring_clip_known(r0, c.d, -static_cast<int>(j0) - 1, r1);
+    const std::size_t o = ring_clip_known(r0, d, -static_cast<int>(j0) - 1, r1);
     if (o < 3) {
       out = Overlap{};
       return NeighbourResult::computed;

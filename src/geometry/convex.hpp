@@ -96,19 +96,10 @@ enum class NeighbourResult {
   generic,    ///< the certificate does not apply now: use overlap_from_edge(..., j0)
 };
 
-/// The certificate tests of neighbour_overlap: on `computed`, the overlap is that of the two
-/// three-edge chains around the shared edge, P_i's a[0] → a[1] → a[2] → a[3] (i_prev, i0, i1,
-/// i_next; i_next = i_prev for a triangle) and P_j's b[0] → … → b[3] (j_prev, j0, j1, j_next), and
-/// d holds d_j of a[0 … 3] against P_j's shared-edge line.
-struct NeighbourChain {
-  std::size_t a[4], b[4];
-  double d[4];
-};
-NeighbourResult neighbour_chain(std::span<const Vec2> Pi, std::span<const Vec2> Pj, double delta_phi,
-                                const SharedEdgeCert& cert, NeighbourChain& out);
-
-/// The chains' vertex indices alone (NeighbourChain::a, b): they depend only on the certificate
-/// and the polygons' vertex counts, so a pair list can keep them.
+/// The vertex indices of the two three-edge chains around a certified shared edge: P_i's
+/// a[0] → a[1] → a[2] → a[3] (i_prev, i0, i1, i_next; i_next = i_prev for a triangle) and P_j's
+/// b[0] → … → b[3] (j_prev, j0, j1, j_next). They depend only on the certificate and the polygons'
+/// vertex counts, so a pair list can keep them.
 struct ChainIndex {
   std::uint16_t a[4], b[4];
 };

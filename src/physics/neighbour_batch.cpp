@@ -105,7 +105,7 @@ void group(NeighbourLanes& L, std::size_t l, const ContactParams& p, double min_
   const V dA12 = side(b1x, b1y, fb1x, fb1y, a2x, a2y), dA13 = side(b1x, b1y, fb1x, fb1y, a3x, a3y);
   const V dA20 = side(b2x, b2y, fb2x, fb2y, a0x, a0y), dA21 = side(b2x, b2y, fb2x, fb2y, a1x, a1y);
   const V dA22 = side(b2x, b2y, fb2x, fb2y, a2x, a2y), dA23 = side(b2x, b2y, fb2x, fb2y, a3x, a3y);
-  // The certificate tests of neighbour_chain (d_j of P_i's chain: dA1k, P_j's shared edge is its
+  // The certificate tests of neighbour_overlap (d_j of P_i's chain: dA1k, P_j's shared edge is its
   // line 1; P_i's shared edge is a1 → a2): where they fail, the general clipper decides.
   const V zero = splat(0.0);
   const M sep = both(le(dA11, zero), le(dA12, zero));  // L_j separates: no contact

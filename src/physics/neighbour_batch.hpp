@@ -1,7 +1,7 @@
 // Contacts of tessellation neighbours near their rest shapes, four pairs per AVX2 instruction:
 // the overlap, its chord normal and the contact force law in one pass.
 //
-// The kernel first makes the certificate tests of geometry::neighbour_chain (lanes where it does
+// The kernel first makes the certificate tests of geometry::neighbour_overlap (lanes where it does
 // not hold come back as kGeneric, for the general clipper). Under the certificate the overlap O = P_i ∩ P_j is the
 // intersection of the two three-edge chains around the shared edge, so ∂O is the part of P_i's
 // three chain edges inside P_j's three half-planes (one segment per edge, by Cyrus–Beck clipping;
@@ -27,7 +27,7 @@ struct NeighbourLanes {
   static constexpr std::size_t W = 64;
   static constexpr double kNone = 0.0, kContact = 1.0, kHandBack = 2.0, kGeneric = 3.0;
   // Inputs, relative to the lane's origin (P_i's shared-edge vertex i0): P_i's chain a[0 … 3],
-  // P_j's chain b[0 … 3] (geometry::NeighbourChain), the centres, velocities and angular
+  // P_j's chain b[0 … 3] (geometry::ChainIndex), the centres, velocities and angular
   // velocities of i and j, and the pair's damping scale sqrt(m_eff E t).
   alignas(32) double ax[4][W], ay[4][W], bx[4][W], by[4][W];
   alignas(32) double rix[W], riy[W], rjx[W], rjy[W];

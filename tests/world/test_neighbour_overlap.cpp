@@ -148,7 +148,7 @@ TEST(NeighbourOverlap, TriangleNeighbourTakesTheFastPath) {
 
 // The AVX2 kernel of the World's bonded-neighbour contacts (physics/neighbour_batch.hpp:
 // certificate tests, overlap, chord normal and force law in one vector pass) on the same kind of
-// motions, with random velocities: its certificate decisions are neighbour_chain's, the lanes it
+// motions, with random velocities: its certificate decisions are neighbour_overlap's, the lanes it
 // computes agree with neighbour_overlap + contact_force_scaled and
 // with CGAL's exact area to round-off; the lanes it hands back are only those the scalar rules
 // must decide (other than two crossings, or a degenerate chord).
@@ -178,7 +178,7 @@ TEST(NeighbourOverlap, Avx2ContactKernelAgreesWithTheScalarPath) {
       const Case& cs = batch[k];
       ++compared;
       const double status = lanes.status[k];
-      // The certificate tests: the same decisions as neighbour_chain's.
+      // The certificate tests: the same decisions as neighbour_overlap's.
       if (cs.res == geometry::NeighbourResult::generic) {
         ++generic;
         ASSERT_EQ(status, physics::NeighbourLanes::kGeneric);
