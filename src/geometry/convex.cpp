@@ -427,6 +427,24 @@ int find_separating_edge(std::span<const Vec2> Pi, std::span<const Vec2> Pj) {
   return -1;
 }
 
+double separation_gap(std::span<const Vec2> Pi, std::span<const Vec2> Pj) {
+  double gap = -std::numeric_limits<double>::infinity();
+  auto sweep = [&gap](std::span<const Vec2> P, std::span<const Vec2> Q) {
+    for (std::size_t k = 0; k < P.size(); ++k) {
+      const Vec2& a = P[k];
+      const Vec2 e = P[k + 1 == P.size() ? 0 : k + 1] - a;
+      const double len = e.norm();
+      if (!(len > 0.0)) continue;
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const Vec2& v : Q) nearest = std::min(nearest, (e.y() * (v.x() - a.x()) - e.x() * (v.y() - a.y())) / len);
+      gap = std::max(gap, nearest);
+    }
+  };
+  sweep(Pi, Pj);
+  sweep(Pj, Pi);
+  return gap;
+}
+
 void clip_convex(std::span<const Vec2> P, std::span<const Vec2> Q, std::vector<Vec2>& out,
                  std::vector<Vec2>& scratch) {
   std::vector<int> none;  // never touched without labels, so never allocates

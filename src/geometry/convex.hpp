@@ -133,6 +133,13 @@ inline bool edge_separates(std::span<const Vec2> P, std::size_t k, std::span<con
 /// disjoint interiors some edge line of one of them separates them).
 int find_separating_edge(std::span<const Vec2> Pi, std::span<const Vec2> Pj);
 
+/// The widest gap between two convex CCW polygons along an edge normal of either: the largest,
+/// over the edges of both, of the smallest outward distance of the other polygon's vertices from
+/// the edge's line. A positive value is a lower bound of the distance between the polygons (equal
+/// to it when their closest points are a vertex and an edge); zero or negative when no edge line
+/// separates them, i.e. when they touch or overlap.
+double separation_gap(std::span<const Vec2> Pi, std::span<const Vec2> Pj);
+
 /// Axis-aligned bounding box, the cheap early-out before clipping.
 struct Aabb {
   Vec2 lo{0.0, 0.0}, hi{0.0, 0.0};

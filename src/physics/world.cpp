@@ -512,6 +512,10 @@ void World::rebuild_neighbors() {
             if (!(bonded ? fx.bonded_contacts : fx.contacts)) continue;
             Pair p{i, j, geometry::SharedEdgeCert{}, {}, 0, damping_scale(mass_[i], mass_[j], grain_contact_)};
             if (beam >= 0) p.cert = shared_[static_cast<std::size_t>(beam)];
+            // Until the next rebuild every point of a grain moves less than skin/2 (the trigger
+            // in phase_neighbors), so a gap between the outlines wider than the skin cannot close:
+            // such a pair would only ever push zeros. Tessellation neighbours touch (gap ≈ 0).
+            if (p.cert.i0 < 0 && geometry::separation_gap(polygon(i), polygon(j)) > skin) continue;
             if (p.cert.i0 >= 0) {
               p.first_edge = static_cast<std::uint32_t>(p.cert.j0);
               p.chain = geometry::chain_index(p.cert, n_vertices_[i], n_vertices_[j]);

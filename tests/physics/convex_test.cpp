@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <numbers>
 #include <random>
@@ -298,6 +299,60 @@ TEST(Overlap, EarlyOutsAreConservative) {
   const Poly sq = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
   const Poly far = {{3, 0}, {4, 0}, {4, 1}, {3, 1}};
   EXPECT_FALSE(boxes_overlap(bounding_box(sq), bounding_box(far)));
+}
+
+// Distance between two disjoint convex polygons: the smallest vertex–segment distance, both ways.
+double polygon_distance(const Poly& P, const Poly& Q) {
+  auto seg = [](const Vec2& x, const Vec2& a, const Vec2& b) {
+    const Vec2 e = b - a;
+    const double t = std::clamp((x - a).dot(e) / e.squaredNorm(), 0.0, 1.0);
+    return (x - (a + t * e)).norm();
+  };
+  double d = std::numeric_limits<double>::infinity();
+  for (int pass = 0; pass < 2; ++pass) {
+    const Poly& A = pass == 0 ? P : Q;
+    const Poly& B = pass == 0 ? Q : P;
+    for (std::size_t k = 0; k < A.size(); ++k)
+      for (const Vec2& v : B) d = std::min(d, seg(v, A[k], A[(k + 1) % A.size()]));
+  }
+  return d;
+}
+
+// The neighbour list keeps a pair only when separation_gap ≤ skin: a positive gap must never
+// exceed the true distance (or a contact could be missed), overlapping pairs have no positive gap,
+// and the bound is tight when an edge faces a vertex.
+TEST(Overlap, SeparationGapIsALowerBoundOfTheDistance) {
+  std::mt19937_64 rng(29);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int separated = 0, overlapping = 0;
+  double worst_ratio = 1.0;
+  for (int n = 0; n < 20000; ++n) {
+    const Poly Pi = random_convex(rng, Vec2(0, 0));
+    const Poly Pj = random_convex(rng, 2.0 * Vec2(u(rng), u(rng)));
+    const double gap = separation_gap(Pi, Pj);
+    if (find_separating_edge(Pi, Pj) < 0) {
+      ++overlapping;
+      ASSERT_LE(gap, 1e-12) << "pair " << n;
+      continue;
+    }
+    ++separated;
+    const double d = polygon_distance(Pi, Pj);
+    ASSERT_LE(gap, d + 1e-12) << "pair " << n;
+    ASSERT_GE(gap, -1e-12) << "pair " << n;
+    if (d > 1e-3) worst_ratio = std::min(worst_ratio, gap / d);
+  }
+  EXPECT_GT(separated, 5000);
+  EXPECT_GT(overlapping, 2000);
+  // Vertex facing vertex, the bound is d·cos of the angle between their join and the nearest edge
+  // normal, so it can be loose for sharp vertices, but it never vanishes for separated polygons.
+  EXPECT_GT(worst_ratio, 0.0);
+  const Poly sq = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  const Poly right = {{1.25, 0.5}, {2, 0}, {2, 1}};  // its vertex faces sq's right edge
+  EXPECT_NEAR(separation_gap(sq, right), 0.25, 1e-15);
+  EXPECT_NEAR(separation_gap(right, sq), 0.25, 1e-15);
+  const Poly diag = {{2, 2}, {3, 2}, {3, 3}, {2, 3}};  // corner to corner: the gap is the axis gap
+  EXPECT_NEAR(separation_gap(sq, diag), 1.0, 1e-15);
+  EXPECT_LE(separation_gap(sq, sq), 0.0);
 }
 
 }  // namespace
