@@ -52,6 +52,9 @@ template void beam_batch_scalar<true>(const BeamBatch&, std::size_t, std::size_t
 template void beam_batch_scalar<false>(const BeamBatch&, std::size_t, std::size_t, double&, double&);
 
 bool have_avx2() { return __builtin_cpu_supports("avx2") != 0; }
+bool have_avx512() {
+  return __builtin_cpu_supports("avx512f") != 0 && __builtin_cpu_supports("avx512dq") != 0;
+}
 
 // Everything below is compiled for AVX2 (lambdas included, which a function attribute would not
 // reach) and is only called when have_avx2().

@@ -57,7 +57,11 @@ void beam_batch_scalar(const BeamBatch& b, std::size_t begin, std::size_t end, d
 template <bool KV>
 void beam_batch_avx2(const BeamBatch& b, std::size_t begin, std::size_t end, double& u, double& p);
 
-/// True when this processor runs the AVX2 kernel.
+/// True when this processor runs the AVX2 kernels.
 bool have_avx2();
+/// True when this processor runs the AVX-512 kernel of the bonded-neighbour contacts (AVX-512 F
+/// and DQ; neighbour_batch.hpp). The beams have no AVX-512 kernel: eight lanes measured no faster
+/// than four (docs/performance.md).
+bool have_avx512();
 
 }  // namespace crackle::physics

@@ -1,5 +1,6 @@
-// Contacts of tessellation neighbours near their rest shapes, four pairs per AVX2 instruction:
-// the overlap, its chord normal and the contact force law in one pass.
+// Contacts of tessellation neighbours near their rest shapes, four pairs per AVX2 instruction or
+// eight per AVX-512 instruction: the overlap, its chord normal and the contact force law in one
+// pass. Both widths compile one source (neighbour_kernel.inc) and give the same bits.
 //
 // The kernel first makes the certificate tests of geometry::neighbour_overlap (lanes where it does
 // not hold come back as kGeneric, for the general clipper). Under the certificate the overlap O = P_i ∩ P_j is the
@@ -29,15 +30,15 @@ struct NeighbourLanes {
   // Inputs, relative to the lane's origin (P_i's shared-edge vertex i0): P_i's chain a[0 … 3],
   // P_j's chain b[0 … 3] (geometry::ChainIndex), the centres, velocities and angular
   // velocities of i and j, and the pair's damping scale sqrt(m_eff E t).
-  alignas(32) double ax[4][W], ay[4][W], bx[4][W], by[4][W];
-  alignas(32) double rix[W], riy[W], rjx[W], rjy[W];
-  alignas(32) double vix[W], viy[W], wi[W], vjx[W], vjy[W], wj[W], damp[W];
+  alignas(64) double ax[4][W], ay[4][W], bx[4][W], by[4][W];
+  alignas(64) double rix[W], riy[W], rjx[W], rjy[W];
+  alignas(64) double vix[W], viy[W], wi[W], vjx[W], vjy[W], wj[W], damp[W];
   // The certificate (geometry::SharedEdgeCert) and the relative rotation φ_i - φ_j.
-  alignas(32) double kappa[W], margin_i[W], margin_j[W], dphi[W];
+  alignas(64) double kappa[W], margin_i[W], margin_j[W], dphi[W];
   // Outputs: status (kNone, kContact, kHandBack: neighbour_overlap decides, kGeneric: the
   // certificate does not hold now), and for kContact the force on j, the torques, the elastic and
   // dissipated powers (as phase_contacts sums them) and the overlap area; zeros otherwise.
-  alignas(32) double status[W], fjx[W], fjy[W], tau_i[W], tau_j[W], p_el[W], p_dis[W], area[W];
+  alignas(64) double status[W], fjx[W], fjy[W], tau_i[W], tau_j[W], p_el[W], p_dis[W], area[W];
   std::uint32_t pair[W];
   std::size_t n = 0;
 
@@ -49,8 +50,6 @@ struct NeighbourLanes {
            double w_i, const Vec2& vj, double w_j, double damp_scale, std::uint32_t id);
 };
 
-/// Lanes 0 … L.n - 1 (the lanes past n up to a multiple of four are zeroed and ignored). Call only
-/// when have_avx2().
 inline bool NeighbourLanes::add(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const geometry::ChainIndex& c,
                          const geometry::SharedEdgeCert& cert, double delta_phi, const Vec2& Ri, const Vec2& Rj,
                          const Vec2& vi, double w_i, const Vec2& vj, double w_j, double damp_scale, std::uint32_t id) {
@@ -81,7 +80,11 @@ inline bool NeighbourLanes::add(std::span<const Vec2> Pi, std::span<const Vec2> 
   return ++n == W;
 }
 
+/// Lanes 0 … L.n - 1 (the lanes past n up to a multiple of the width are zeroed and ignored).
+/// Call only when have_avx2(), resp. have_avx512() (beam_batch.hpp).
 template <bool Damping, bool Friction>
 void neighbour_contacts_avx2(NeighbourLanes& L, const ContactParams& p, double min_area);
+template <bool Damping, bool Friction>
+void neighbour_contacts_avx512(NeighbourLanes& L, const ContactParams& p, double min_area);
 
 }  // namespace crackle::physics

@@ -186,6 +186,7 @@ World::World(const model::Specimen& sp, const scene::SceneDef& def) : sp_(sp), d
   if (def.effects.beams)
     for (std::uint32_t b = 0; b < nb; ++b) intact_.push_back(b);
   avx2_ = def.run.simd && have_avx2();
+  avx512_ = avx2_ && def.run.simd_isa == "avx512" && have_avx512();
   rebuild_beam_slots();
   breakable_rank_ = sp.breakable;
   for (std::size_t r = 0; r < breakable_rank_.size(); ++r)
@@ -674,7 +675,10 @@ void World::phase_contacts() {
         lanes.n = 0;
         auto flush = [&] {
           if (lanes.n == 0) return;
-          neighbour_contacts_avx2<Damping, Friction>(lanes, grain_contact_, min_area_);
+          if (avx512_)
+            neighbour_contacts_avx512<Damping, Friction>(lanes, grain_contact_, min_area_);
+          else
+            neighbour_contacts_avx2<Damping, Friction>(lanes, grain_contact_, min_area_);
           for (std::size_t l = 0; l < lanes.n; ++l) {
             const std::size_t s = lanes.pair[l];
             const double status = lanes.status[l];

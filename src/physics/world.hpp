@@ -187,8 +187,10 @@ class World {
   std::vector<BeamSlot> slot_;
   BeamLanes lanes_;         // slot_ as one array per quantity, for the AVX2 kernel
   // run.simd and the processor has AVX2: beams by beam_batch_avx2 (bit for bit the scalar law),
-  // certified-neighbour contacts by neighbour_contacts_avx2 (the same to round-off)
-  bool avx2_ = false;
+  // certified-neighbour contacts by neighbour_contacts_avx2, or _avx512 where the processor has it
+  // and run.simd_isa allows it (the same to round-off as the scalar path; the two widths the same
+  // bits)
+  bool avx2_ = false, avx512_ = false;
   /// The items' pushes, laid out so that each grain sums its own in ascending item order —
   /// the order of a serial scatter over the items, so the sums are the same bit for bit
   /// whatever the thread count. Items are sorted by (i, j): for grain g the items where g is j

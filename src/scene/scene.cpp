@@ -56,7 +56,8 @@ const std::vector<KeySpec>& key_specs() {
       spec("run", &S::run, "max_steps", &RunDef::max_steps, "steps", "hard limit on the number of steps", at_least(1)),
       spec("run", &S::run, "stop_when_broken", &RunDef::stop_when_broken, "-", "stop as soon as every weak-line beam is broken"),
       spec("run", &S::run, "threads", &RunDef::threads, "-", "worker threads; 0 = all cores. Results do not depend on it", between(0, 256)),
-      spec("run", &S::run, "simd", &RunDef::simd, "-", "AVX2 kernels where the processor has AVX2: beams (bit for bit the scalar law) and bonded-neighbour contacts (the same overlaps and forces to round-off, ~1e-15 relative). Results do not depend on the thread count either way"),
+      spec("run", &S::run, "simd", &RunDef::simd, "-", "vector kernels where the processor has AVX2 or AVX-512: beams (bit for bit the scalar law) and bonded-neighbour contacts (the same overlaps and forces to round-off, ~1e-15 relative). Results do not depend on the thread count either way"),
+      spec("run", &S::run, "simd_isa", &RunDef::simd_isa, "-", "the widest instruction set of the bonded-neighbour contact kernel, if the processor has it (else AVX2): eight lanes (avx512) or four (avx2), the same bits either way", {}, {"avx512", "avx2"}),
       spec("run", &S::run, "progress_every", &RunDef::progress_every, "steps", "steps between progress lines; 0 = about one per second", at_least(0)),
       // [specimen]
       spec("specimen", &S::specimen, "length", &SpecimenDef::length, "l_p", "bar length L", between(4, 1e4)),

@@ -19,7 +19,8 @@ struct RunDef {
   std::int64_t max_steps = 100000000;///< hard step limit
   bool stop_when_broken = true;      ///< stop when every weak-line beam is broken
   std::int64_t threads = 0;          ///< worker threads; 0 = hardware concurrency
-  bool simd = true;                  ///< AVX2 kernels where the processor has them (docs/performance.md)
+  bool simd = true;                  ///< AVX kernels where the processor has them (docs/performance.md)
+  std::string simd_isa = "avx512";   ///< widest ISA of the contact kernel: "avx512" | "avx2"
   std::int64_t progress_every = 0;   ///< steps between progress lines; 0 = auto (≈ 1 s)
 };
 

@@ -6,7 +6,10 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <iterator>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "geometry/convex.hpp"
@@ -146,13 +149,15 @@ TEST(NeighbourOverlap, TriangleNeighbourTakesTheFastPath) {
   }
 }
 
-// The AVX2 kernel of the World's bonded-neighbour contacts (physics/neighbour_batch.hpp:
+// The AVX kernels of the World's bonded-neighbour contacts (physics/neighbour_batch.hpp:
 // certificate tests, overlap, chord normal and force law in one vector pass) on the same kind of
 // motions, with random velocities: its certificate decisions are neighbour_overlap's, the lanes it
 // computes agree with neighbour_overlap + contact_force_scaled and
 // with CGAL's exact area to round-off; the lanes it hands back are only those the scalar rules
 // must decide (other than two crossings, or a degenerate chord).
-TEST(NeighbourOverlap, Avx2ContactKernelAgreesWithTheScalarPath) {
+// Where the processor has AVX-512, the eight-lane kernel runs on the same lanes and must give the
+// AVX2 kernel's outputs bit for bit (one source, the same operations lane by lane).
+TEST(NeighbourOverlap, AvxContactKernelsAgreeWithTheScalarPath) {
   if (!physics::have_avx2()) GTEST_SKIP() << "this processor has no AVX2";
   auto def = scene::parse_scene("", "test", {"specimen.length=16", "specimen.height=8", "specimen.seed=4", "plates.side=2", "plates.support_inset=1"});
   const auto sp = model::build_specimen(def);
@@ -172,8 +177,22 @@ TEST(NeighbourOverlap, Avx2ContactKernelAgreesWithTheScalarPath) {
   lanes.n = 0;
   int compared = 0, contacts = 0, none = 0, handed_back = 0, separated = 0, generic = 0;
   double worst_area = 0.0, worst_force = 0.0, worst_torque = 0.0, worst_power = 0.0;
+  const bool avx512 = physics::have_avx512();
+  static physics::NeighbourLanes wide;
+  int wide_compared = 0;
   auto check_batch = [&] {
+    if (avx512) {
+      wide = lanes;
+      physics::neighbour_contacts_avx512<true, true>(wide, params, kMinArea);
+    }
     physics::neighbour_contacts_avx2<true, true>(lanes, params, kMinArea);
+    if (avx512) {
+      const double* const narrow_out[] = {lanes.status, lanes.fjx, lanes.fjy, lanes.tau_i, lanes.tau_j, lanes.p_el, lanes.p_dis, lanes.area};
+      const double* const wide_out[] = {wide.status, wide.fjx, wide.fjy, wide.tau_i, wide.tau_j, wide.p_el, wide.p_dis, wide.area};
+      for (std::size_t q = 0; q < std::size(narrow_out); ++q)
+        ASSERT_EQ(std::memcmp(narrow_out[q], wide_out[q], lanes.n * sizeof(double)), 0) << "output " << q;
+      wide_compared += static_cast<int>(lanes.n);
+    }
     for (std::size_t k = 0; k < batch.size(); ++k) {
       const Case& cs = batch[k];
       ++compared;
@@ -259,6 +278,10 @@ TEST(NeighbourOverlap, Avx2ContactKernelAgreesWithTheScalarPath) {
   EXPECT_GT(separated, 100);
   EXPECT_GT(generic, 10);
   EXPECT_LT(handed_back, compared / 50) << "the kernel computes nearly every overlap itself";
+  if (avx512) {
+    EXPECT_EQ(wide_compared, compared);
+  }
+  RecordProperty("avx512_compared", avx512 ? std::to_string(wide_compared) : std::string("no AVX-512 here"));
   RecordProperty("compared", compared);
   RecordProperty("handed_back", handed_back);
   RecordProperty("separated", separated);

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "model/build.hpp"
+#include "physics/beam_batch.hpp"
 #include "physics/world.hpp"
 #include "scene/scene.hpp"
 #ifdef _OPENMP
@@ -291,13 +292,15 @@ TEST(Validation, EventLogAndFinalStateHashIsTheSameOnOneAndTwoThreads) {
   // and a fast plate make beams break within the run. The hash covers every break record
   // and the final positions and velocities, bit for bit. It is printed, not stored: a stored
   // value would pin the libm of one platform (the large-angle fallbacks of fast_math.hpp).
-  auto run = [](int threads, bool nested = false, bool simd = true) {
+  // simd: "avx512" (the default: AVX-512 where the processor has it, else AVX2), "avx2", "off".
+  auto run = [](int threads, bool nested = false, const std::string& simd = "avx512") {
     auto def = scene::parse_scene(
         "", "test",
         {"specimen.length=100", "specimen.height=45", "specimen.seed=11", "breaking.seed=3", "plates.side=4",
          "plates.support_inset=2", "plates.speed=0.5", "breaking.lambda_eps=100", "breaking.lambda_theta=0.02",
          "breaking.m=2", "run.max_steps=300", "run.threads=" + std::to_string(threads),
-         std::string("run.simd=") + (simd ? "true" : "false")});
+         std::string("run.simd=") + (simd == "off" ? "false" : "true"),
+         "run.simd_isa=" + (simd == "off" ? std::string("avx2") : simd)});
     const auto sp = model::build_specimen(def);
     std::uint64_t hash = 0;
     std::size_t events = 0;
@@ -348,8 +351,10 @@ TEST(Validation, EventLogAndFinalStateHashIsTheSameOnOneAndTwoThreads) {
   const auto [h1, n1, g1] = run(1);
   const auto [h2, n2, g2] = run(2);
   const auto [h3, n3, g3] = run(2, true);
-  const auto [h4, n4, g4] = run(1, false, false);
-  const auto [h5, n5, g5] = run(2, false, false);
+  const auto [h4, n4, g4] = run(1, false, "off");
+  const auto [h5, n5, g5] = run(2, false, "off");
+  const auto [h6, n6, g6] = run(1, false, "avx2");
+  const auto [h7, n7, g7] = run(2, false, "avx2");
   EXPECT_GT(g1, 4096u);
   EXPECT_GT(n1, 0u) << "the run must break beams for the event log to be tested";
   EXPECT_EQ(n1, n2);
@@ -362,6 +367,10 @@ TEST(Validation, EventLogAndFinalStateHashIsTheSameOnOneAndTwoThreads) {
   EXPECT_EQ(n4, n5) << "run.simd = false";
   EXPECT_EQ(h4, h5) << "run.simd = false";
   EXPECT_EQ(n1, n4) << "run.simd = false against true";
+  // The four-lane contact kernel gives the eight-lane kernel's bits.
+  EXPECT_EQ(h1, h6) << "run.simd_isa = avx2 against avx512";
+  EXPECT_EQ(h1, h7) << "run.simd_isa = avx2 against avx512, two threads";
+  RecordProperty("avx512", physics::have_avx512() ? "yes" : "not on this processor");
   RecordProperty("hash", std::to_string(h1));
   RecordProperty("events", std::to_string(n1));
 }
