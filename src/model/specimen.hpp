@@ -60,7 +60,7 @@ struct Specimen {
 
   std::vector<Grain> grains;
   std::vector<Vec2> vertices;   ///< all grains' vertices, relative to their centroid
-  std::vector<Beam> beams;      ///< sorted by (i, j)
+  std::vector<Beam> beams;      ///< sorted by (i, j), each with i < j
   std::vector<std::uint32_t> breakable;  ///< beam ids of the weak line, sorted by y_weak
   std::vector<Plate> plates;    ///< [0] left support, [1] right support, [2] loading (top)
 

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -31,9 +32,8 @@ double radius_of(std::span<const Vec2> local) {
   return r;
 }
 
-constexpr std::size_t kBlock = 256;  // slots per partial sum (fixed: thread-count independent)
-
-std::size_t blocks_of(std::size_t m) { return (m + kBlock - 1) / kBlock; }
+// Grains per tile of the forces pass (fixed: the sums per tile do not depend on the thread count).
+constexpr std::size_t kTileGrains = 128;
 
 }  // namespace
 
@@ -175,6 +175,9 @@ World::World(const model::Specimen& sp, const scene::SceneDef& def) : sp_(sp), d
   const double Eb = def.material.beam_modulus;
   for (std::size_t b = 0; b < nb; ++b) {
     const auto& be = sp.beams[b];
+    // The forces pass sums a grain's force once the items with i ≤ grain are done (phase_forces).
+    if (be.i >= be.j)
+      throw std::invalid_argument(fmt::format("specimen: beam {} joins grains {} and {}: expected i < j", b, be.i, be.j));
     bi_[b] = be.i;
     bj_[b] = be.j;
     rest_[b] = BeamRest{be.l0, be.angle0, Eb * be.area, Eb * be.second_moment};
@@ -219,12 +222,21 @@ World::World(const model::Specimen& sp, const scene::SceneDef& def) : sp_(sp), d
     phases_.push_back({"vertices", &World::phase_vertices});
     phases_.push_back({"neighbors", &World::phase_neighbors});
   }
-  if (fx.beams)
-    phases_.push_back({"beams", fx.beam_damping ? &World::phase_beams<true> : &World::phase_beams<false>});
+  // Beams, contacts and sum_forces run in one pass over tiles of grains (phase_forces), which
+  // shares its time among the three; the first of them runs it.
+  if (fx.beams) beams_fn_ = fx.beam_damping ? &World::beams_range<true> : &World::beams_range<false>;
   if (any_contacts)
-    phases_.push_back({"contacts", damp ? (fric ? &World::phase_contacts<true, true> : &World::phase_contacts<true, false>)
-                                        : (fric ? &World::phase_contacts<false, true> : &World::phase_contacts<false, false>)});
-  if (sum_forces_) phases_.push_back({"sum_forces", &World::phase_sum_forces});
+    contacts_fn_ = damp ? (fric ? &World::contacts_range<true, true> : &World::contacts_range<true, false>)
+                        : (fric ? &World::contacts_range<false, true> : &World::contacts_range<false, false>);
+  beam_damping_ = fx.beams && fx.beam_damping;
+  const char* const force_names[3] = {"beams", "contacts", "sum_forces"};
+  const bool force_on[3] = {fx.beams, any_contacts, sum_forces_};
+  for (std::size_t k = 0; k < 3; ++k) {
+    if (!force_on[k]) continue;
+    const bool first = std::none_of(force_phase_.begin(), force_phase_.end(), [](std::size_t q) { return q != kNoPhase; });
+    force_phase_[k] = phases_.size();
+    phases_.push_back({force_names[k], first ? &World::phase_forces : nullptr, 0.0, false});
+  }
   if (fx.plates)
     phases_.push_back({"plates", damp ? (fric ? &World::phase_plates<true, true> : &World::phase_plates<true, false>)
                                       : (fric ? &World::phase_plates<false, true> : &World::phase_plates<false, false>)});
@@ -290,10 +302,16 @@ void World::step() {
     const auto e = energy();
     initial_energy_ = e.kinetic + e.beam_elastic;
   }
-  for (auto& ph : phases_) {
+  for (std::size_t k = 0; k < phases_.size(); ++k) {
+    Phase& ph = phases_[k];
+    if (ph.run == nullptr) continue;  // a part of the forces pass, which times it
+    if (!ph.timed) {
+      (this->*ph.run)();
+      continue;
+    }
     const auto t0 = Clock::now();
     (this->*ph.run)();
-    ph.seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    phases_[k].seconds += std::chrono::duration<double>(Clock::now() - t0).count();
   }
   ++step_;
   t_ += ts_.dt;
@@ -561,61 +579,199 @@ void World::rebuild_neighbors() {
 }
 
 template <bool KV>
-void World::phase_beams() {
-  const std::size_t m = slot_.size();
-  const std::size_t nblk = blocks_of(m);
-  partial_.resize(std::max(partial_.size(), nblk));
+void World::beams_range(std::size_t s0, std::size_t s1, double& u, double& p) {
   const BeamBatch batch{slot_.data(), &lanes_, pos_.data(), vel_.data(), eta_, beam_push_.on_i.data(),
                         beam_push_.on_j.data()};
-  const bool avx2 = avx2_;
-#pragma omp parallel for schedule(static) if (m > kParallelMin)
-  for (std::size_t blk = 0; blk < nblk; ++blk) {
-    double u = 0.0, p = 0.0;
-    const std::size_t end = std::min(m, (blk + 1) * kBlock);
-    if (avx2)
-      beam_batch_avx2<KV>(batch, blk * kBlock, end, u, p);
-    else
-      beam_batch_scalar<KV>(batch, blk * kBlock, end, u, p);
-    partial_[blk].a = u;
-    partial_[blk].b = p;
-  }
-  double u = 0.0, p = 0.0;
-  for (std::size_t blk = 0; blk < nblk; ++blk) {
-    u += partial_[blk].a;
-    p += partial_[blk].b;
-  }
-  u_beam_step_ = u;
-  if constexpr (KV) acc_energy_.dissipated += p * ts_.dt;
+  if (avx2_)
+    beam_batch_avx2<KV>(batch, s0, s1, u, p);
+  else
+    beam_batch_scalar<KV>(batch, s0, s1, u, p);
 }
 
 template <bool Damping, bool Friction>
-void World::phase_contacts() {
-  const std::size_t m = pairs_.size();
-  const std::size_t nblk = blocks_of(m);
-  partial_.resize(std::max(partial_.size(), nblk));
-  // Each thread takes one contiguous range of blocks (the grains it touches stay in its cache,
-  // as in the grain-parallel phases), the ranges balanced by the time each block took in the
-  // last step (a bent bar overlaps on its compressed side, the plates' neighbourhood differs:
-  // equal pair counts are not equal work). When a rebuild changes the number of blocks, every
-  // block counts as equal until it has been timed. Only the split depends on the thread count
-  // and on timing, never the results. One thread needs no split and times nothing.
+void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
+  auto apply = [&](std::size_t s, const geometry::Overlap& o) {
+    const Pair& pr = pairs_[s];
+    const std::uint32_t i = pr.i, j = pr.j;
+    sep_edge_[s] = -1;
+    const ContactBody bi{{pos_[3 * i], pos_[3 * i + 1]}, {vel_[3 * i], vel_[3 * i + 1]}, vel_[3 * i + 2], mass_[i]};
+    const ContactBody bj{{pos_[3 * j], pos_[3 * j + 1]}, {vel_[3 * j], vel_[3 * j + 1]}, vel_[3 * j + 2], mass_[j]};
+    const ContactForce f = contact_force_scaled<Damping, Friction>(o, bi, bj, grain_contact_, pr.damp_scale);
+    // The serial scatter this replaces did force_i -= f_j: the same as adding -f_j.
+    pair_push_.on_i[s] = Push{-f.f_j.x(), -f.f_j.y(), f.tau_i};
+    pair_push_.on_j[s] = Push{f.f_j.x(), f.f_j.y(), f.tau_j};
+    // Powers at the contact point: elastic part into the "spring", damping parts dissipated.
+    part.pe += -f.fn_elastic * f.vn;
+    part.pd += -(f.fn_damping * f.vn + f.ft * f.vt);
+    ++part.evaluated;
+    part.multi += o.n_crossings > 2;
+    part.no_chord += o.n_crossings < 2;
+    part.max_area = std::max(part.max_area, o.area);
+  };
+  // The general clipper, for pairs without a certificate that holds now. Cached separating
+  // edge: most candidate pairs stay separated by the edge line that separated them last step.
+  auto generic = [&](std::size_t s) {
+    const Pair& pr = pairs_[s];
+    const auto pi = polygon(pr.i);
+    const auto pj = polygon(pr.j);
+    std::int32_t& sep = sep_edge_[s];
+    if (sep >= 0) {
+      const auto k = static_cast<std::size_t>(sep);
+      if (k < pi.size() ? geometry::edge_separates(pi, k, pj) : geometry::edge_separates(pj, k - pi.size(), pi))
+        return;
+    }
+    const Vec2 Ri{pos_[3 * pr.i], pos_[3 * pr.i + 1]}, Rj{pos_[3 * pr.j], pos_[3 * pr.j + 1]};
+    const geometry::Overlap o = geometry::overlap_from_edge(pi, pj, Ri, Rj, min_area_, pr.first_edge);
+    if (!o.valid) {
+      sep = geometry::find_separating_edge(pi, pj);
+      return;
+    }
+    apply(s, o);
+  };
+  // With AVX2, every pair of certified tessellation neighbours goes to the lanes of the
+  // vector kernel (certificate tests, overlap and force, neighbour_batch.hpp), a batch at a
+  // time, applied in pair order within the batch; the few lanes it hands back take
+  // neighbour_overlap, those whose certificate does not hold now the general clipper.
+  thread_local NeighbourLanes lanes;
+  lanes.n = 0;
+  auto flush = [&] {
+    if (lanes.n == 0) return;
+    if (avx512_)
+      neighbour_contacts_avx512<Damping, Friction>(lanes, grain_contact_, min_area_);
+    else
+      neighbour_contacts_avx2<Damping, Friction>(lanes, grain_contact_, min_area_);
+    for (std::size_t l = 0; l < lanes.n; ++l) {
+      const std::size_t s = lanes.pair[l];
+      const double status = lanes.status[l];
+      if (status >= NeighbourLanes::kHandBack) {  // rare: decided by the scalar rules
+        const Pair& pr = pairs_[s];
+        const std::uint32_t i = pr.i, j = pr.j;
+        if (status == NeighbourLanes::kGeneric) {
+          generic(s);
+          continue;
+        }
+        geometry::Overlap o;
+        geometry::neighbour_overlap(polygon(i), polygon(j), {pos_[3 * i], pos_[3 * i + 1]},
+                                    {pos_[3 * j], pos_[3 * j + 1]}, pos_[3 * i + 2] - pos_[3 * j + 2], pr.cert,
+                                    min_area_, o);
+        if (o.valid) apply(s, o);
+        continue;
+      }
+      // kContact or kNone, without a branch: a lane with no contact holds zeros.
+      const bool contact = status == NeighbourLanes::kContact;
+      sep_edge_[s] = contact ? -1 : sep_edge_[s];
+      pair_push_.on_i[s] = Push{-lanes.fjx[l], -lanes.fjy[l], lanes.tau_i[l]};
+      pair_push_.on_j[s] = Push{lanes.fjx[l], lanes.fjy[l], lanes.tau_j[l]};
+      part.pe += lanes.p_el[l];
+      part.pd += lanes.p_dis[l];
+      part.evaluated += contact;
+      part.max_area = std::max(part.max_area, lanes.area[l]);
+    }
+    lanes.n = 0;
+  };
+  for (std::size_t s = s0; s < s1; ++s) {
+    const Pair& pr = pairs_[s];
+    const std::uint32_t i = pr.i, j = pr.j;
+    // No force unless a contact is found below.
+    pair_push_.on_i[s] = Push{0.0, 0.0, 0.0};
+    pair_push_.on_j[s] = Push{0.0, 0.0, 0.0};
+    if (pr.cert.i0 >= 0) {
+      // Tessellation neighbours near their rest shapes: the O(1) test and overlap.
+      const double dphi = pos_[3 * i + 2] - pos_[3 * j + 2];
+      if (avx2_) {
+        if (lanes.add(polygon(i), polygon(j), pr.chain, pr.cert, dphi, {pos_[3 * i], pos_[3 * i + 1]},
+                      {pos_[3 * j], pos_[3 * j + 1]}, {vel_[3 * i], vel_[3 * i + 1]}, vel_[3 * i + 2],
+                      {vel_[3 * j], vel_[3 * j + 1]}, vel_[3 * j + 2], pr.damp_scale,
+                      static_cast<std::uint32_t>(s)))
+          flush();
+        continue;
+      }
+      geometry::Overlap o;
+      const auto res = geometry::neighbour_overlap(polygon(i), polygon(j), {pos_[3 * i], pos_[3 * i + 1]},
+                                                   {pos_[3 * j], pos_[3 * j + 1]}, dphi, pr.cert, min_area_, o);
+      if (res == geometry::NeighbourResult::separated) continue;
+      if (res == geometry::NeighbourResult::computed) {
+        if (o.valid) apply(s, o);
+        continue;
+      }
+    } else {
+      const double* bxi = box_.data() + 4 * i;
+      const double* bxj = box_.data() + 4 * j;
+      if (bxi[0] > bxj[2] || bxj[0] > bxi[2] || bxi[1] > bxj[3] || bxj[1] > bxi[3]) continue;
+    }
+    generic(s);
+  }
+  flush();
+}
+
+void World::sum_grain(std::size_t g) {
+  // Beams then contacts, each in ascending item order (see Pushes).
+  double fx = 0.0, fy = 0.0, m = 0.0;
+  auto add = [&](const Pushes& p) {
+    for (std::uint32_t e = p.j_start[g]; e < p.j_start[g + 1]; ++e) {
+      const Push& q = p.on_j[p.j_slot[e]];
+      fx += q.fx;
+      fy += q.fy;
+      m += q.m;
+    }
+    for (std::uint32_t e = p.i_start[g]; e < p.i_start[g + 1]; ++e) {
+      fx += p.on_i[e].fx;
+      fy += p.on_i[e].fy;
+      m += p.on_i[e].m;
+    }
+  };
+  if (!slot_.empty()) add(beam_push_);
+  if (!pairs_.empty()) add(pair_push_);
+  force_[3 * g] = fx;
+  force_[3 * g + 1] = fy;
+  force_[3 * g + 2] = m;
+}
+
+std::uint32_t World::first_partner(std::size_t g) const {
+  // Items are sorted by (i, j) and j_slot by (j, i): the first item with j = g has the smallest i.
+  std::uint32_t lo = static_cast<std::uint32_t>(g);
+  if (!slot_.empty() && beam_push_.j_start[g] < beam_push_.j_start[g + 1])
+    lo = std::min(lo, slot_[beam_push_.j_slot[beam_push_.j_start[g]]].i);
+  if (!pairs_.empty() && pair_push_.j_start[g] < pair_push_.j_start[g + 1])
+    lo = std::min(lo, pairs_[pair_push_.j_slot[pair_push_.j_start[g]]].i);
+  return lo;
+}
+
+void World::phase_forces() {
+  // One pass over tiles of kTileGrains grains in grain order: the tile's beams and contact pairs
+  // (the items whose i lies in the tile; items are sorted by (i, j)), then the force sums of its
+  // grains, while their pushes are still in the cache. A grain's items are those where it is i
+  // (this tile) and those where it is j, whose i is smaller: done in this tile or an earlier
+  // one. Each thread takes one contiguous range of tiles, balanced by the time each tile took
+  // in the last step (a bent bar overlaps on its compressed side: equal counts are not equal
+  // work); a grain with an item in an earlier thread's range is summed after the pass. Sums are
+  // formed per tile (fixed, whatever the thread count) and then in tile order, so the results
+  // do not depend on the thread count or on the split, and each grain's force is summed in the
+  // same order as by a serial scatter. The wall time of the pass is shared among the beams,
+  // contacts and sum_forces phases in proportion to the time the threads spent in each.
+  const auto t_pass = Clock::now();
+  const std::size_t ntiles = (n_ + kTileGrains - 1) / kTileGrains;
+  tile_sums_.assign(ntiles, TileSums{});
   int nt = 1;
 #ifdef _OPENMP
-  if (m > kParallelMin) nt = std::max(1, omp_get_max_threads());
+  if (n_ > kParallelMin) nt = std::max(1, omp_get_max_threads());
 #endif
-  if (contact_work_.size() != nblk) contact_work_.assign(nblk, 1.0);
-  split_.assign(static_cast<std::size_t>(nt) + 1, nblk);
+  if (tile_work_.size() != ntiles) tile_work_.assign(ntiles, 1.0);
+  split_.assign(static_cast<std::size_t>(nt) + 1, ntiles);
   split_[0] = 0;
   {
     double total = 0.0;
-    for (std::size_t blk = 0; blk < nblk; ++blk) total += contact_work_[blk];
+    for (std::size_t t = 0; t < ntiles; ++t) total += tile_work_[t];
     double acc = 0.0;
-    std::size_t t = 1;
-    for (std::size_t blk = 0; blk < nblk && t < static_cast<std::size_t>(nt); ++blk) {
-      acc += contact_work_[blk];
-      while (t < static_cast<std::size_t>(nt) && acc >= total * static_cast<double>(t) / nt) split_[t++] = blk + 1;
+    std::size_t r = 1;
+    for (std::size_t t = 0; t < ntiles && r < static_cast<std::size_t>(nt); ++t) {
+      acc += tile_work_[t];
+      while (r < static_cast<std::size_t>(nt) && acc >= total * static_cast<double>(r) / nt) split_[r++] = t + 1;
     }
   }
+  deferred_.resize(static_cast<std::size_t>(nt));
+  sub_seconds_.assign(3 * static_cast<std::size_t>(nt), 0.0);
+  const bool beams = !slot_.empty() && beams_fn_ != nullptr, contacts = !pairs_.empty() && contacts_fn_ != nullptr;
 #pragma omp parallel num_threads(nt) if (nt > 1)
   {
 #ifdef _OPENMP
@@ -625,166 +781,59 @@ void World::phase_contacts() {
 #else
     const std::size_t tid = 0, got = 1;
 #endif
-    for (std::size_t range = tid; range < static_cast<std::size_t>(nt); range += got)
-      for (std::size_t blk = split_[range]; blk < split_[range + 1]; ++blk) {
-        const auto t_blk = nt > 1 ? Clock::now() : Clock::time_point{};
-        Partial part;
-        auto apply = [&](std::size_t s, const geometry::Overlap& o) {
-          const Pair& pr = pairs_[s];
-          const std::uint32_t i = pr.i, j = pr.j;
-          sep_edge_[s] = -1;
-          const ContactBody bi{{pos_[3 * i], pos_[3 * i + 1]}, {vel_[3 * i], vel_[3 * i + 1]}, vel_[3 * i + 2], mass_[i]};
-          const ContactBody bj{{pos_[3 * j], pos_[3 * j + 1]}, {vel_[3 * j], vel_[3 * j + 1]}, vel_[3 * j + 2], mass_[j]};
-          const ContactForce f = contact_force_scaled<Damping, Friction>(o, bi, bj, grain_contact_, pr.damp_scale);
-          // The serial scatter this replaces did force_i -= f_j: the same as adding -f_j.
-          pair_push_.on_i[s] = Push{-f.f_j.x(), -f.f_j.y(), f.tau_i};
-          pair_push_.on_j[s] = Push{f.f_j.x(), f.f_j.y(), f.tau_j};
-          // Powers at the contact point: elastic part into the "spring", damping parts dissipated.
-          part.a += -f.fn_elastic * f.vn;
-          part.b += -(f.fn_damping * f.vn + f.ft * f.vt);
-          ++part.evaluated;
-          part.multi += o.n_crossings > 2;
-          part.no_chord += o.n_crossings < 2;
-          part.max_area = std::max(part.max_area, o.area);
-        };
-        // The general clipper, for pairs without a certificate that holds now. Cached separating
-        // edge: most candidate pairs stay separated by the edge line that separated them last step.
-        auto generic = [&](std::size_t s) {
-          const Pair& pr = pairs_[s];
-          const auto pi = polygon(pr.i);
-          const auto pj = polygon(pr.j);
-          std::int32_t& sep = sep_edge_[s];
-          if (sep >= 0) {
-            const auto k = static_cast<std::size_t>(sep);
-            if (k < pi.size() ? geometry::edge_separates(pi, k, pj) : geometry::edge_separates(pj, k - pi.size(), pi))
-              return;
-          }
-          const Vec2 Ri{pos_[3 * pr.i], pos_[3 * pr.i + 1]}, Rj{pos_[3 * pr.j], pos_[3 * pr.j + 1]};
-          const geometry::Overlap o = geometry::overlap_from_edge(pi, pj, Ri, Rj, min_area_, pr.first_edge);
-          if (!o.valid) {
-            sep = geometry::find_separating_edge(pi, pj);
-            return;
-          }
-          apply(s, o);
-        };
-        // With AVX2, every pair of certified tessellation neighbours goes to the lanes of the
-        // vector kernel (certificate tests, overlap and force, neighbour_batch.hpp), a batch at a
-        // time, applied in pair order within the batch; the few lanes it hands back take
-        // neighbour_overlap, those whose certificate does not hold now the general clipper.
-        thread_local NeighbourLanes lanes;
-        lanes.n = 0;
-        auto flush = [&] {
-          if (lanes.n == 0) return;
-          if (avx512_)
-            neighbour_contacts_avx512<Damping, Friction>(lanes, grain_contact_, min_area_);
+    double* sub = sub_seconds_.data() + 3 * tid;
+    for (std::size_t range = tid; range < static_cast<std::size_t>(nt); range += got) {
+      std::vector<std::uint32_t>& deferred = deferred_[range];
+      deferred.clear();
+      const std::size_t range_start = split_[range] * kTileGrains;
+      for (std::size_t t = split_[range]; t < split_[range + 1]; ++t) {
+        const std::size_t g0 = t * kTileGrains, g1 = std::min(n_, g0 + kTileGrains);
+        TileSums& part = tile_sums_[t];
+        const auto c0 = Clock::now();
+        if (beams) (this->*beams_fn_)(beam_push_.i_start[g0], beam_push_.i_start[g1], part.u, part.p_beam);
+        const auto c1 = Clock::now();
+        if (contacts) (this->*contacts_fn_)(pair_push_.i_start[g0], pair_push_.i_start[g1], part);
+        const auto c2 = Clock::now();
+        for (std::size_t g = g0; g < g1; ++g) {
+          if (range_start > 0 && first_partner(g) < range_start)
+            deferred.push_back(static_cast<std::uint32_t>(g));
           else
-            neighbour_contacts_avx2<Damping, Friction>(lanes, grain_contact_, min_area_);
-          for (std::size_t l = 0; l < lanes.n; ++l) {
-            const std::size_t s = lanes.pair[l];
-            const double status = lanes.status[l];
-            if (status >= NeighbourLanes::kHandBack) {  // rare: decided by the scalar rules
-              const Pair& pr = pairs_[s];
-              const std::uint32_t i = pr.i, j = pr.j;
-              if (status == NeighbourLanes::kGeneric) {
-                generic(s);
-                continue;
-              }
-              geometry::Overlap o;
-              geometry::neighbour_overlap(polygon(i), polygon(j), {pos_[3 * i], pos_[3 * i + 1]},
-                                          {pos_[3 * j], pos_[3 * j + 1]}, pos_[3 * i + 2] - pos_[3 * j + 2], pr.cert,
-                                          min_area_, o);
-              if (o.valid) apply(s, o);
-              continue;
-            }
-            // kContact or kNone, without a branch: a lane with no contact holds zeros.
-            const bool contact = status == NeighbourLanes::kContact;
-            sep_edge_[s] = contact ? -1 : sep_edge_[s];
-            pair_push_.on_i[s] = Push{-lanes.fjx[l], -lanes.fjy[l], lanes.tau_i[l]};
-            pair_push_.on_j[s] = Push{lanes.fjx[l], lanes.fjy[l], lanes.tau_j[l]};
-            part.a += lanes.p_el[l];
-            part.b += lanes.p_dis[l];
-            part.evaluated += contact;
-            part.max_area = std::max(part.max_area, lanes.area[l]);
-          }
-          lanes.n = 0;
-        };
-        const std::size_t end = std::min(m, (blk + 1) * kBlock);
-        for (std::size_t s = blk * kBlock; s < end; ++s) {
-          const Pair& pr = pairs_[s];
-          const std::uint32_t i = pr.i, j = pr.j;
-          // No force unless a contact is found below.
-          pair_push_.on_i[s] = Push{0.0, 0.0, 0.0};
-          pair_push_.on_j[s] = Push{0.0, 0.0, 0.0};
-          if (pr.cert.i0 >= 0) {
-            // Tessellation neighbours near their rest shapes: the O(1) test and overlap.
-            const double dphi = pos_[3 * i + 2] - pos_[3 * j + 2];
-            if (avx2_) {
-              if (lanes.add(polygon(i), polygon(j), pr.chain, pr.cert, dphi, {pos_[3 * i], pos_[3 * i + 1]},
-                            {pos_[3 * j], pos_[3 * j + 1]}, {vel_[3 * i], vel_[3 * i + 1]}, vel_[3 * i + 2],
-                            {vel_[3 * j], vel_[3 * j + 1]}, vel_[3 * j + 2], pr.damp_scale,
-                            static_cast<std::uint32_t>(s)))
-                flush();
-              continue;
-            }
-            geometry::Overlap o;
-            const auto res = geometry::neighbour_overlap(polygon(i), polygon(j), {pos_[3 * i], pos_[3 * i + 1]},
-                                                         {pos_[3 * j], pos_[3 * j + 1]}, dphi, pr.cert, min_area_, o);
-            if (res == geometry::NeighbourResult::separated) continue;
-            if (res == geometry::NeighbourResult::computed) {
-              if (o.valid) apply(s, o);
-              continue;
-            }
-          } else {
-            const double* bxi = box_.data() + 4 * i;
-            const double* bxj = box_.data() + 4 * j;
-            if (bxi[0] > bxj[2] || bxj[0] > bxi[2] || bxi[1] > bxj[3] || bxj[1] > bxi[3]) continue;
-          }
-          generic(s);
+            sum_grain(g);
         }
-        flush();
-        partial_[blk] = part;
-        if (nt > 1) contact_work_[blk] = std::chrono::duration<double>(Clock::now() - t_blk).count();
+        const auto c3 = Clock::now();
+        sub[0] += std::chrono::duration<double>(c1 - c0).count();
+        sub[1] += std::chrono::duration<double>(c2 - c1).count();
+        sub[2] += std::chrono::duration<double>(c3 - c2).count();
+        tile_work_[t] = std::chrono::duration<double>(c3 - c0).count();
       }
+    }
   }  // omp parallel
-  double pe = 0.0, pd = 0.0;
-  for (std::size_t blk = 0; blk < nblk; ++blk) {
-    const Partial& part = partial_[blk];
-    pe += part.a;
-    pd += part.b;
+  const auto t_sums = Clock::now();
+  for (const auto& d : deferred_)
+    for (const std::uint32_t g : d) sum_grain(g);
+  double u = 0.0, pb = 0.0, pe = 0.0, pd = 0.0;
+  for (const TileSums& part : tile_sums_) {
+    u += part.u;
+    pb += part.p_beam;
+    pe += part.pe;
+    pd += part.pd;
     stats_.evaluated += part.evaluated;
     stats_.multi_crossing += part.multi;
     stats_.no_chord += part.no_chord;
     stats_.max_pair_overlap = std::max(stats_.max_pair_overlap, part.max_area);
   }
+  u_beam_step_ = u;
+  if (beam_damping_) acc_energy_.dissipated += pb * ts_.dt;
   acc_energy_.contact_elastic += pe * ts_.dt;
   acc_energy_.dissipated += pd * ts_.dt;
-}
-
-void World::phase_sum_forces() {
-  // Per grain, beams then contacts, each in ascending item order (see Pushes).
-  const bool beams = !slot_.empty(), contacts = !pairs_.empty();
-#pragma omp parallel for schedule(static) if (n_ > kParallelMin)
-  for (std::size_t g = 0; g < n_; ++g) {
-    double fx = 0.0, fy = 0.0, m = 0.0;
-    auto add = [&](const Pushes& p) {
-      for (std::uint32_t e = p.j_start[g]; e < p.j_start[g + 1]; ++e) {
-        const Push& q = p.on_j[p.j_slot[e]];
-        fx += q.fx;
-        fy += q.fy;
-        m += q.m;
-      }
-      for (std::uint32_t e = p.i_start[g]; e < p.i_start[g + 1]; ++e) {
-        fx += p.on_i[e].fx;
-        fy += p.on_i[e].fy;
-        m += p.on_i[e].m;
-      }
-    };
-    if (beams) add(beam_push_);
-    if (contacts) add(pair_push_);
-    force_[3 * g] = fx;
-    force_[3 * g + 1] = fy;
-    force_[3 * g + 2] = m;
-  }
+  const auto t_end = Clock::now();
+  double part_s[3] = {0.0, 0.0, 0.0};
+  for (std::size_t k = 0; k < sub_seconds_.size(); ++k) part_s[k % 3] += sub_seconds_[k];
+  part_s[2] += std::chrono::duration<double>(t_end - t_sums).count();
+  const double wall = std::chrono::duration<double>(t_end - t_pass).count();
+  const double busy = part_s[0] + part_s[1] + part_s[2];
+  for (std::size_t k = 0; k < 3; ++k)
+    if (force_phase_[k] != kNoPhase) phases_[force_phase_[k]].seconds += busy > 0.0 ? wall * part_s[k] / busy : wall / 3.0;
 }
 
 template <bool Damping, bool Friction>
@@ -965,7 +1014,6 @@ model::Snapshot World::snapshot(const std::vector<model::ForceSample>& history) 
   return s;
 }
 
-template void World::phase_beams<true>();
-template void World::phase_beams<false>();
+
 
 }  // namespace crackle::physics

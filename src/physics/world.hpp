@@ -128,17 +128,21 @@ class World {
  private:
   struct Phase {
     std::string name;
-    void (World::*run)();
+    void (World::*run)();  // nullptr: timed by the pass that does its work (phase_forces)
     double seconds = 0.0;
+    bool timed = true;     // false: the phase adds its own time (to itself and others)
   };
   // phases
   void phase_predict();
   void phase_move_plates();
   void phase_vertices();
   void phase_neighbors();
-  template <bool KV> void phase_beams();
-  template <bool Damping, bool Friction> void phase_contacts();
-  void phase_sum_forces();
+  void phase_forces();  // beams, contacts and sum_forces, tile by tile
+  template <bool KV> void beams_range(std::size_t s0, std::size_t s1, double& u, double& p);
+  struct TileSums;
+  template <bool Damping, bool Friction> void contacts_range(std::size_t s0, std::size_t s1, TileSums& part);
+  void sum_grain(std::size_t g);
+  [[nodiscard]] std::uint32_t first_partner(std::size_t g) const;
   template <bool Damping, bool Friction> void phase_plates();
   void phase_global_damping();
   void phase_loads();
@@ -222,14 +226,23 @@ class World {
   std::vector<Pair> pairs_;
   Pushes pair_push_;
   std::vector<std::int32_t> sep_edge_;  // per pair: last separating edge (find_separating_edge), -1: none
-  /// Per block of slots: partial sums, so that reductions do not depend on the thread count.
-  struct Partial {
-    double a = 0.0, b = 0.0, max_area = 0.0;
+  // The forces pass. Per tile of grains: partial sums (beam energy and Kelvin–Voigt power,
+  // contact powers and statistics), so that reductions do not depend on the thread count, and
+  // the time the tile took in the last step [s] (the split among threads).
+  struct TileSums {
+    double u = 0.0, p_beam = 0.0, pe = 0.0, pd = 0.0, max_area = 0.0;
     std::uint64_t evaluated = 0, multi = 0, no_chord = 0;
   };
-  std::vector<Partial> partial_;
-  std::vector<double> contact_work_;  // per block of pairs: its time in the last step [s]
-  std::vector<std::size_t> split_;    // per thread: first block of its contact range
+  std::vector<TileSums> tile_sums_;
+  std::vector<double> tile_work_;
+  std::vector<std::size_t> split_;                   // per thread: first tile of its range
+  std::vector<std::vector<std::uint32_t>> deferred_;  // per range: grains summed after the pass
+  std::vector<double> sub_seconds_;                  // per thread: beams, contacts, sums [s]
+  void (World::*beams_fn_)(std::size_t, std::size_t, double&, double&) = nullptr;
+  void (World::*contacts_fn_)(std::size_t, std::size_t, TileSums&) = nullptr;
+  bool beam_damping_ = false;
+  static constexpr std::size_t kNoPhase = static_cast<std::size_t>(-1);
+  std::array<std::size_t, 3> force_phase_{kNoPhase, kNoPhase, kNoPhase};  // beams, contacts, sum_forces
   std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> adj_;  // grain -> (nbr, beam)
   std::vector<double> ref_pos_;  // positions at the last rebuild
   double ref_plate_disp_ = 0.0;
