@@ -2,8 +2,11 @@
 // balance, determinism across thread counts, effects assembly, and the Δt guard.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 
 #include "model/build.hpp"
 #include "physics/world.hpp"
@@ -166,6 +169,42 @@ TEST(World, OnlyTheNamedEffectsAreAssembled) {
   const std::vector<std::string> expect2 = {"predict", "move_plates", "vertices", "neighbors", "beams",
                                             "sum_forces", "plates", "correct", "breaking"};
   EXPECT_EQ(w2.phase_names(), expect2);
+}
+
+// Beams, contacts and the force sums run as one pass over tiles of grains; its time is shared
+// among the three phases by what the threads spent in each, so each gets a positive share and
+// together they take no more than the step.
+TEST(World, TheForcesPassTimesItsThreePhases) {
+  auto def = small_bar();
+  const auto sp = model::build_specimen(def);
+  physics::World w(sp, def);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < 200; ++k) w.step();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  double forces = 0.0, all = 0.0;
+  for (const auto& p : w.phase_times()) {
+    all += p.seconds;
+    if (p.name == "beams" || p.name == "contacts" || p.name == "sum_forces") {
+      EXPECT_GT(p.seconds, 0.0) << p.name;
+      forces += p.seconds;
+    }
+  }
+  EXPECT_GT(forces, 0.3 * all) << "the forces pass is most of the step";
+  EXPECT_LE(all, wall);
+}
+
+// The forces pass sums a grain's force once every item with a smaller first grain is done, so a
+// beam must name its smaller grain first; a specimen that does not is refused, not mis-summed.
+TEST(World, ABeamWithItsGrainsSwappedIsRefused) {
+  auto sp = two_squares();
+  std::swap(sp.beams[0].i, sp.beams[0].j);
+  const auto def = elastic_only("verlet");
+  try {
+    physics::World w(sp, def);
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("expected i < j"), std::string::npos) << e.what();
+  }
 }
 
 TEST(World, TimeStepAboveTheLimitIsRefused) {
