@@ -302,8 +302,7 @@ void World::step() {
     const auto e = energy();
     initial_energy_ = e.kinetic + e.beam_elastic;
   }
-  for (std::size_t k = 0; k < phases_.size(); ++k) {
-    Phase& ph = phases_[k];
+  for (auto& ph : phases_) {
     if (ph.run == nullptr) continue;  // a part of the forces pass, which times it
     if (!ph.timed) {
       (this->*ph.run)();
@@ -311,7 +310,7 @@ void World::step() {
     }
     const auto t0 = Clock::now();
     (this->*ph.run)();
-    phases_[k].seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    ph.seconds += std::chrono::duration<double>(Clock::now() - t0).count();
   }
   ++step_;
   t_ += ts_.dt;
