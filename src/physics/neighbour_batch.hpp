@@ -27,9 +27,9 @@ namespace crackle::physics {
 struct NeighbourLanes {
   static constexpr std::size_t W = 64;
   static constexpr double kNone = 0.0, kContact = 1.0, kHandBack = 2.0, kGeneric = 3.0;
-  // Inputs, relative to the lane's origin (P_i's shared-edge vertex i0): P_i's chain a[0 … 3],
-  // P_j's chain b[0 … 3] (geometry::ChainIndex), the centres, velocities and angular
-  // velocities of i and j, and the pair's damping scale sqrt(m_eff E t).
+  // Inputs, in the world frame (the kernel takes them relative to P_i's shared-edge vertex a[1]):
+  // P_i's chain a[0 … 3], P_j's chain b[0 … 3] (geometry::ChainIndex), the centres, velocities
+  // and angular velocities of i and j, and the pair's damping scale sqrt(m_eff E t).
   alignas(64) double ax[4][W], ay[4][W], bx[4][W], by[4][W];
   alignas(64) double rix[W], riy[W], rjx[W], rjy[W];
   alignas(64) double vix[W], viy[W], wi[W], vjx[W], vjy[W], wj[W], damp[W];
@@ -54,17 +54,16 @@ inline bool NeighbourLanes::add(std::span<const Vec2> Pi, std::span<const Vec2> 
                          const geometry::SharedEdgeCert& cert, double delta_phi, const Vec2& Ri, const Vec2& Rj,
                          const Vec2& vi, double w_i, const Vec2& vj, double w_j, double damp_scale, std::uint32_t id) {
   const std::size_t l = n;
-  const Vec2 origin = Pi[c.a[1]];
   for (std::size_t k = 0; k < 4; ++k) {
-    ax[k][l] = Pi[c.a[k]].x() - origin.x();
-    ay[k][l] = Pi[c.a[k]].y() - origin.y();
-    bx[k][l] = Pj[c.b[k]].x() - origin.x();
-    by[k][l] = Pj[c.b[k]].y() - origin.y();
+    ax[k][l] = Pi[c.a[k]].x();
+    ay[k][l] = Pi[c.a[k]].y();
+    bx[k][l] = Pj[c.b[k]].x();
+    by[k][l] = Pj[c.b[k]].y();
   }
-  rix[l] = Ri.x() - origin.x();
-  riy[l] = Ri.y() - origin.y();
-  rjx[l] = Rj.x() - origin.x();
-  rjy[l] = Rj.y() - origin.y();
+  rix[l] = Ri.x();
+  riy[l] = Ri.y();
+  rjx[l] = Rj.x();
+  rjy[l] = Rj.y();
   vix[l] = vi.x();
   viy[l] = vi.y();
   wi[l] = w_i;

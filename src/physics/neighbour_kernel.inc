@@ -63,10 +63,15 @@ struct Sums {
 
 template <bool Damping, bool Friction>
 void group(NeighbourLanes& L, std::size_t l, const ContactParams& p, double min_area) {
-  const V a0x = load(&L.ax[0][l]), a0y = load(&L.ay[0][l]), a1x = load(&L.ax[1][l]), a1y = load(&L.ay[1][l]);
-  const V a2x = load(&L.ax[2][l]), a2y = load(&L.ay[2][l]), a3x = load(&L.ax[3][l]), a3y = load(&L.ay[3][l]);
-  const V b0x = load(&L.bx[0][l]), b0y = load(&L.by[0][l]), b1x = load(&L.bx[1][l]), b1y = load(&L.by[1][l]);
-  const V b2x = load(&L.bx[2][l]), b2y = load(&L.by[2][l]), b3x = load(&L.bx[3][l]), b3y = load(&L.by[3][l]);
+  // Coordinates relative to the lane's origin, P_i's shared-edge vertex a[1] (the subtractions the
+  // scalar path makes, so the same bits).
+  const V ox = load(&L.ax[1][l]), oy = load(&L.ay[1][l]);
+  const V a0x = load(&L.ax[0][l]) - ox, a0y = load(&L.ay[0][l]) - oy, a1x = ox - ox, a1y = oy - oy;
+  const V a2x = load(&L.ax[2][l]) - ox, a2y = load(&L.ay[2][l]) - oy, a3x = load(&L.ax[3][l]) - ox;
+  const V a3y = load(&L.ay[3][l]) - oy;
+  const V b0x = load(&L.bx[0][l]) - ox, b0y = load(&L.by[0][l]) - oy, b1x = load(&L.bx[1][l]) - ox;
+  const V b1y = load(&L.by[1][l]) - oy, b2x = load(&L.bx[2][l]) - ox, b2y = load(&L.by[2][l]) - oy;
+  const V b3x = load(&L.bx[3][l]) - ox, b3y = load(&L.by[3][l]) - oy;
   // Edge directions of the two chains.
   const V fa0x = a1x - a0x, fa0y = a1y - a0y, fa1x = a2x - a1x, fa1y = a2y - a1y;
   const V fa2x = a3x - a2x, fa2y = a3y - a2y;
@@ -126,7 +131,8 @@ void group(NeighbourLanes& L, std::size_t l, const ContactParams& p, double min_
   const M back = but_not(either(but_not(all, either(two, none)), but_not(contact, chord_ok)), sep);
   const V len = vsqrt(sel(chord_ok, best, splat(1.0)));
   V nx = dy / len, ny = (zero - dx) / len;
-  const V rix = load(&L.rix[l]), riy = load(&L.riy[l]), rjx = load(&L.rjx[l]), rjy = load(&L.rjy[l]);
+  const V rix = load(&L.rix[l]) - ox, riy = load(&L.riy[l]) - oy, rjx = load(&L.rjx[l]) - ox;
+  const V rjy = load(&L.rjy[l]) - oy;
   const M flip = lt(nx * (rjx - rix) + ny * (rjy - riy), zero);
   nx = sel(flip, zero - nx, nx);
   ny = sel(flip, zero - ny, ny);
