@@ -37,7 +37,7 @@ struct NeighbourLanes {
   alignas(64) double kappa[W], margin_i[W], margin_j[W], dphi[W];
   // Outputs: status (kNone, kContact, kHandBack: neighbour_overlap decides, kGeneric: the
   // certificate does not hold now), and for kContact the force on j, the torques, the elastic and
-  // dissipated powers (as phase_contacts sums them) and the overlap area; zeros otherwise.
+  // dissipated powers (as World::contacts_range sums them) and the overlap area; zeros otherwise.
   alignas(64) double status[W], fjx[W], fjy[W], tau_i[W], tau_j[W], p_el[W], p_dis[W], area[W];
   std::uint32_t pair[W];
   std::size_t n = 0;
