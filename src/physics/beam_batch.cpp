@@ -76,8 +76,7 @@ inline __m256d gather(const double* a, std::size_t comp, std::uint32_t g0, std::
 
 // Lane by lane the operations of beam_force_e0 (and of chord_atan2's polynomial), in its order.
 template <bool KV>
-bool beam_group_avx2(const BeamBatch& b, std::size_t s, double* e_out,
-                                                     double* p_out) {
+bool beam_group_avx2(const BeamBatch& b, std::size_t s, double* e_out, double* p_out) {
   const BeamLanes& L = *b.lanes;
   const double* pos = b.pos;
   const std::uint32_t i0 = L.i[s], i1 = L.i[s + 1], i2 = L.i[s + 2], i3 = L.i[s + 3];
@@ -165,8 +164,7 @@ bool beam_group_avx2(const BeamBatch& b, std::size_t s, double* e_out,
 }  // namespace
 
 template <bool KV>
-void beam_batch_avx2(const BeamBatch& b, std::size_t begin, std::size_t end,
-                                                     double& u, double& p) {
+void beam_batch_avx2(const BeamBatch& b, std::size_t begin, std::size_t end, double& u, double& p) {
   std::size_t s = begin;
   for (; s + 4 <= end; s += 4) {
     double e[4], pw[4] = {0.0, 0.0, 0.0, 0.0};

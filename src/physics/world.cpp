@@ -228,14 +228,14 @@ World::World(const model::Specimen& sp, const scene::SceneDef& def) : sp_(sp), d
   if (any_contacts)
     contacts_fn_ = damp ? (fric ? &World::contacts_range<true, true> : &World::contacts_range<true, false>)
                         : (fric ? &World::contacts_range<false, true> : &World::contacts_range<false, false>);
-  beam_damping_ = fx.beams && fx.beam_damping;
   const char* const force_names[3] = {"beams", "contacts", "sum_forces"};
   const bool force_on[3] = {fx.beams, any_contacts, sum_forces_};
+  bool first = true;
   for (std::size_t k = 0; k < 3; ++k) {
     if (!force_on[k]) continue;
-    const bool first = std::none_of(force_phase_.begin(), force_phase_.end(), [](std::size_t q) { return q != kNoPhase; });
     force_phase_[k] = phases_.size();
-    phases_.push_back({force_names[k], first ? &World::phase_forces : nullptr, 0.0, false});
+    phases_.push_back({force_names[k], first ? &World::phase_forces : nullptr});
+    first = false;
   }
   if (fx.plates)
     phases_.push_back({"plates", damp ? (fric ? &World::phase_plates<true, true> : &World::phase_plates<true, false>)
@@ -304,8 +304,8 @@ void World::step() {
   }
   for (auto& ph : phases_) {
     if (ph.run == nullptr) continue;  // a part of the forces pass, which times it
-    if (!ph.timed) {
-      (this->*ph.run)();
+    if (ph.run == &World::phase_forces) {  // shares its own time among its phases
+      phase_forces();
       continue;
     }
     const auto t0 = Clock::now();
@@ -822,7 +822,7 @@ void World::phase_forces() {
     stats_.max_pair_overlap = std::max(stats_.max_pair_overlap, part.max_area);
   }
   u_beam_step_ = u;
-  if (beam_damping_) acc_energy_.dissipated += pb * ts_.dt;
+  if (def_.effects.beams && def_.effects.beam_damping) acc_energy_.dissipated += pb * ts_.dt;
   acc_energy_.contact_elastic += pe * ts_.dt;
   acc_energy_.dissipated += pd * ts_.dt;
   const auto t_end = Clock::now();
@@ -1012,7 +1012,5 @@ model::Snapshot World::snapshot(const std::vector<model::ForceSample>& history) 
   s.force = history;
   return s;
 }
-
-
 
 }  // namespace crackle::physics

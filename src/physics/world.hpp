@@ -130,7 +130,6 @@ class World {
     std::string name;
     void (World::*run)();  // nullptr: timed by the pass that does its work (phase_forces)
     double seconds = 0.0;
-    bool timed = true;     // false: the phase adds its own time (to itself and others)
   };
   // phases
   void phase_predict();
@@ -240,7 +239,6 @@ class World {
   std::vector<double> sub_seconds_;                  // per thread: beams, contacts, sums [s]
   void (World::*beams_fn_)(std::size_t, std::size_t, double&, double&) = nullptr;
   void (World::*contacts_fn_)(std::size_t, std::size_t, TileSums&) = nullptr;
-  bool beam_damping_ = false;
   static constexpr std::size_t kNoPhase = static_cast<std::size_t>(-1);
   std::array<std::size_t, 3> force_phase_{kNoPhase, kNoPhase, kNoPhase};  // beams, contacts, sum_forces
   std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> adj_;  // grain -> (nbr, beam)
