@@ -2,12 +2,14 @@
 // balance, determinism across thread counts, effects assembly, and the Δt guard.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
 #include <string>
 
+#include "geometry/convex.hpp"
 #include "model/build.hpp"
 #include "physics/world.hpp"
 #include "scene/scene.hpp"
@@ -205,6 +207,30 @@ TEST(World, ABeamWithItsGrainsSwappedIsRefused) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("expected i < j"), std::string::npos) << e.what();
   }
+}
+
+// The neighbour list keeps a pair whose bounding circles come within the skin only when the gap
+// between the outlines (geometry::separation_gap) is at most the skin: the list at rest must be
+// exactly the pairs a brute-force search finds by that rule, fewer than by the circles alone.
+TEST(World, TheNeighbourListKeepsOnlyPairsWithinTheSkin) {
+  auto def = small_bar({"effects.contacts=true", "effects.bonded_contacts=true"});
+  const auto sp = model::build_specimen(def);
+  physics::World w(sp, def);
+  w.step();  // builds the list; nothing has moved yet
+  const double skin = def.contact.skin;
+  std::size_t by_circles = 0, by_gap = 0;
+  for (std::size_t i = 0; i < sp.grains.size(); ++i)
+    for (std::size_t j = i + 1; j < sp.grains.size(); ++j) {
+      double ri = 0.0, rj = 0.0;
+      for (const auto& v : sp.local_vertices(i)) ri = std::max(ri, v.norm());
+      for (const auto& v : sp.local_vertices(j)) rj = std::max(rj, v.norm());
+      if ((sp.grains[i].centroid - sp.grains[j].centroid).norm() > ri + rj + skin) continue;
+      ++by_circles;
+      by_gap += geometry::separation_gap(sp.initial_polygon(i), sp.initial_polygon(j)) <= skin;
+    }
+  EXPECT_EQ(w.contact_stats().pairs, by_gap);
+  EXPECT_LT(by_gap, by_circles);
+  EXPECT_GT(by_gap, w.contact_stats().neighbour_pairs) << "some unbonded pairs are within the skin";
 }
 
 TEST(World, TimeStepAboveTheLimitIsRefused) {
