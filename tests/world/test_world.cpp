@@ -175,7 +175,8 @@ TEST(World, OnlyTheNamedEffectsAreAssembled) {
 
 // Beams, contacts and the force sums run as one pass over tiles of grains; its time is shared
 // among the three phases by what the threads spent in each, so each gets a positive share and
-// together they take no more than the step.
+// together they take no more than the step. (No share of the step is asserted: that would be a
+// wall-clock ratio, which depends on the machine's load.)
 TEST(World, TheForcesPassTimesItsThreePhases) {
   auto def = small_bar();
   const auto sp = model::build_specimen(def);
@@ -183,15 +184,13 @@ TEST(World, TheForcesPassTimesItsThreePhases) {
   const auto t0 = std::chrono::steady_clock::now();
   for (int k = 0; k < 200; ++k) w.step();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  double forces = 0.0, all = 0.0;
+  double all = 0.0;
   for (const auto& p : w.phase_times()) {
     all += p.seconds;
     if (p.name == "beams" || p.name == "contacts" || p.name == "sum_forces") {
       EXPECT_GT(p.seconds, 0.0) << p.name;
-      forces += p.seconds;
     }
   }
-  EXPECT_GT(forces, 0.3 * all) << "the forces pass is most of the step";
   EXPECT_LE(all, wall);
 }
 
