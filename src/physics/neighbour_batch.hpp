@@ -18,6 +18,7 @@
 
 #include "physics/contact_law.hpp"
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -49,6 +50,25 @@ struct NeighbourLanes {
            const geometry::SharedEdgeCert& cert, double delta_phi, const Vec2& Ri, const Vec2& Rj, const Vec2& vi,
            double w_i, const Vec2& vj, double w_j, double damp_scale, std::uint32_t id);
 };
+
+/// True when the kernel would give this pair status kNone because P_j's shared-edge line
+/// separates the two cells (both ends of P_i's shared edge on its closed outer side) and the
+/// certificate holds: no force, so the pair need not enter the lanes. The kernel's own
+/// operations on the kernel's own inputs (coordinates relative to a[1]), so the same decision to
+/// the bit; a pair it does not settle (overlap, or the certificate fails) goes to the lanes.
+inline bool separated_under_certificate(std::span<const Vec2> Pi, std::span<const Vec2> Pj,
+                                        const geometry::ChainIndex& c, const geometry::SharedEdgeCert& cert,
+                                        double delta_phi) {
+  const double ox = Pi[c.a[1]].x(), oy = Pi[c.a[1]].y();
+  const double a1x = ox - ox, a1y = oy - oy;
+  const double a2x = Pi[c.a[2]].x() - ox, a2y = Pi[c.a[2]].y() - oy;
+  const double b1x = Pj[c.b[1]].x() - ox, b1y = Pj[c.b[1]].y() - oy;
+  const double b2x = Pj[c.b[2]].x() - ox, b2y = Pj[c.b[2]].y() - oy;
+  const double fx = b2x - b1x, fy = b2y - b1y;
+  const double d11 = fx * (a1y - b1y) - fy * (a1x - b1x);  // side(b1, f, a1)
+  const double d12 = fx * (a2y - b1y) - fy * (a2x - b1x);  // side(b1, f, a2)
+  return d11 <= 0.0 && d12 <= 0.0 && std::abs(delta_phi) <= cert.kappa && d11 < cert.margin_i;
+}
 
 inline bool NeighbourLanes::add(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const geometry::ChainIndex& c,
                          const geometry::SharedEdgeCert& cert, double delta_phi, const Vec2& Ri, const Vec2& Rj,

@@ -643,6 +643,8 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
       const std::size_t s = lanes.pair[l];
       const double status = lanes.status[l];
       if (status >= NeighbourLanes::kHandBack) {  // rare: decided by the scalar rules
+        pair_push_.on_i[s] = Push{0.0, 0.0, 0.0};
+        pair_push_.on_j[s] = Push{0.0, 0.0, 0.0};
         const Pair& pr = pairs_[s];
         const std::uint32_t i = pr.i, j = pr.j;
         if (status == NeighbourLanes::kGeneric) {
@@ -671,13 +673,16 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
   for (std::size_t s = s0; s < s1; ++s) {
     const Pair& pr = pairs_[s];
     const std::uint32_t i = pr.i, j = pr.j;
-    // No force unless a contact is found below.
-    pair_push_.on_i[s] = Push{0.0, 0.0, 0.0};
-    pair_push_.on_j[s] = Push{0.0, 0.0, 0.0};
     if (pr.cert.i0 >= 0) {
       // Tessellation neighbours near their rest shapes: the O(1) test and overlap.
       const double dphi = pos_[3 * i + 2] - pos_[3 * j + 2];
       if (avx2_) {
+        // A lane's pushes are written by flush; a pair apart under its certificate has none.
+        if (separated_under_certificate(polygon(i), polygon(j), pr.chain, pr.cert, dphi)) {
+          pair_push_.on_i[s] = Push{0.0, 0.0, 0.0};
+          pair_push_.on_j[s] = Push{0.0, 0.0, 0.0};
+          continue;
+        }
         if (lanes.add(polygon(i), polygon(j), pr.chain, pr.cert, dphi, {pos_[3 * i], pos_[3 * i + 1]},
                       {pos_[3 * j], pos_[3 * j + 1]}, {vel_[3 * i], vel_[3 * i + 1]}, vel_[3 * i + 2],
                       {vel_[3 * j], vel_[3 * j + 1]}, vel_[3 * j + 2], pr.damp_scale,
@@ -685,6 +690,9 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
           flush();
         continue;
       }
+      // No force unless a contact is found below (here and for the other pairs).
+      pair_push_.on_i[s] = Push{0.0, 0.0, 0.0};
+      pair_push_.on_j[s] = Push{0.0, 0.0, 0.0};
       geometry::Overlap o;
       const auto res = geometry::neighbour_overlap(polygon(i), polygon(j), {pos_[3 * i], pos_[3 * i + 1]},
                                                    {pos_[3 * j], pos_[3 * j + 1]}, dphi, pr.cert, min_area_, o);
@@ -694,6 +702,8 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
         continue;
       }
     } else {
+      pair_push_.on_i[s] = Push{0.0, 0.0, 0.0};
+      pair_push_.on_j[s] = Push{0.0, 0.0, 0.0};
       const double* bxi = box_.data() + 4 * i;
       const double* bxj = box_.data() + 4 * j;
       if (bxi[0] > bxj[2] || bxj[0] > bxi[2] || bxi[1] > bxj[3] || bxj[1] > bxi[3]) continue;

@@ -171,11 +171,12 @@ TEST(NeighbourOverlap, AvxContactKernelsAgreeWithTheScalarPath) {
     double damp;
     geometry::NeighbourResult res;
     geometry::Overlap ref;
+    bool skipped;  // physics::separated_under_certificate: the World does not send it to the lanes
   };
   std::vector<Case> batch;
   static physics::NeighbourLanes lanes;
   lanes.n = 0;
-  int compared = 0, contacts = 0, none = 0, handed_back = 0, separated = 0, generic = 0;
+  int compared = 0, contacts = 0, none = 0, handed_back = 0, separated = 0, generic = 0, skipped = 0;
   double worst_area = 0.0, worst_force = 0.0, worst_torque = 0.0, worst_power = 0.0;
   const bool avx512 = physics::have_avx512();
   static physics::NeighbourLanes wide;
@@ -197,6 +198,13 @@ TEST(NeighbourOverlap, AvxContactKernelsAgreeWithTheScalarPath) {
       const Case& cs = batch[k];
       ++compared;
       const double status = lanes.status[k];
+      // A pair the World skips must be one the kernel would give no force, to the bit.
+      if (cs.skipped) {
+        ++skipped;
+        ASSERT_EQ(status, physics::NeighbourLanes::kNone);
+        for (const double* out : {lanes.fjx, lanes.fjy, lanes.tau_i, lanes.tau_j, lanes.p_el, lanes.p_dis, lanes.area})
+          ASSERT_EQ(out[k], 0.0);
+      }
       // The certificate tests: the same decisions as neighbour_overlap's.
       if (cs.res == geometry::NeighbourResult::generic) {
         ++generic;
@@ -262,9 +270,11 @@ TEST(NeighbourOverlap, AvxContactKernelsAgreeWithTheScalarPath) {
              {sp.grains[b.j].centroid + dj, 0.01 * Vec2(u(rng), u(rng)), 0.01 * u(rng), 1.0 + 0.3 * u(rng)},
              0.5 + 0.2 * u(rng),
              geometry::NeighbourResult::generic,
-             {}};
+             {},
+             false};
       c.res = geometry::neighbour_overlap(c.Pi, c.Pj, c.bi.R, c.bj.R, phi_i - phi_j, cert, kMinArea, c.ref);
       const auto chain = geometry::chain_index(cert, c.Pi.size(), c.Pj.size());
+      c.skipped = physics::separated_under_certificate(c.Pi, c.Pj, chain, cert, phi_i - phi_j);
       const bool full = lanes.add(c.Pi, c.Pj, chain, cert, phi_i - phi_j, c.bi.R, c.bj.R, c.bi.v, c.bi.omega, c.bj.v,
                                   c.bj.omega, c.damp, static_cast<std::uint32_t>(batch.size()));
       batch.push_back(std::move(c));
@@ -276,6 +286,8 @@ TEST(NeighbourOverlap, AvxContactKernelsAgreeWithTheScalarPath) {
   EXPECT_GT(contacts, 1000);
   EXPECT_GT(none, 10);
   EXPECT_GT(separated, 100);
+  EXPECT_GT(skipped, 100);
+  EXPECT_LE(skipped, separated + none) << "only pairs without force are skipped";
   EXPECT_GT(generic, 10);
   EXPECT_LT(handed_back, compared / 50) << "the kernel computes nearly every overlap itself";
   if (avx512) {
@@ -285,6 +297,7 @@ TEST(NeighbourOverlap, AvxContactKernelsAgreeWithTheScalarPath) {
   RecordProperty("compared", compared);
   RecordProperty("handed_back", handed_back);
   RecordProperty("separated", separated);
+  RecordProperty("skipped", skipped);
   RecordProperty("generic", generic);
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.3e", worst_area);
