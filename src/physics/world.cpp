@@ -370,9 +370,8 @@ geometry::SharedEdgeCert World::find_shared_edge(const model::Specimen& sp, cons
 }
 
 template <class Ends>
-void World::Pushes::layout(std::size_t n_grains, std::size_t m, Ends ends) {
-  on_i.assign(m, Push{0.0, 0.0, 0.0});
-  on_j.assign(m, Push{0.0, 0.0, 0.0});
+void World::Pushes::layout(std::size_t n_grains, std::size_t items, Ends ends) {
+  m = items;
   j_slot.resize(m);
   i_start.assign(n_grains + 1, 0);
   j_start.assign(n_grains + 1, 0);
@@ -389,6 +388,30 @@ void World::Pushes::layout(std::size_t n_grains, std::size_t m, Ends ends) {
   for (std::size_t s = 0; s < m; ++s) j_slot[fill[ends(s).second]++] = static_cast<std::uint32_t>(s);
 }
 
+void World::layout_sums() {
+  const std::size_t nb = beam_push_.m, np = pair_push_.m;
+  push_store_.assign(2 * (nb + np), Push{0.0, 0.0, 0.0});
+  beam_push_.on_i = push_store_.data();
+  beam_push_.on_j = beam_push_.on_i + nb;
+  pair_push_.on_i = beam_push_.on_j + nb;
+  pair_push_.on_j = pair_push_.on_i + np;
+  sum_order_.clear();
+  sum_order_.reserve(2 * (nb + np));
+  sum_start_.assign(n_ + 1, 0);
+  auto append = [&](const Pushes& p, std::size_t g) {
+    if (!p.has(g)) return;
+    const auto base_i = static_cast<std::uint32_t>(p.on_i - push_store_.data());
+    const auto base_j = static_cast<std::uint32_t>(p.on_j - push_store_.data());
+    for (std::uint32_t e = p.j_start[g]; e < p.j_start[g + 1]; ++e) sum_order_.push_back(base_j + p.j_slot[e]);
+    for (std::uint32_t e = p.i_start[g]; e < p.i_start[g + 1]; ++e) sum_order_.push_back(base_i + e);
+  };
+  for (std::size_t g = 0; g < n_; ++g) {
+    append(beam_push_, g);
+    append(pair_push_, g);
+    sum_start_[g + 1] = static_cast<std::uint32_t>(sum_order_.size());
+  }
+}
+
 void World::rebuild_beam_slots() {
   const std::size_t m = intact_.size();
   slot_.resize(m);
@@ -398,6 +421,7 @@ void World::rebuild_beam_slots() {
   }
   lanes_.assign(slot_);
   beam_push_.layout(n_, m, [&](std::size_t s) { return std::pair{slot_[s].i, slot_[s].j}; });
+  layout_sums();
 }
 
 double plate_velocity(const scene::PlatesDef& p, double t) {
@@ -561,6 +585,7 @@ void World::rebuild_neighbors() {
     for (const auto& p : pairs_) stats_.neighbour_pairs += p.cert.i0 >= 0;
     sep_edge_.assign(pairs_.size(), -1);
     pair_push_.layout(n_, pairs_.size(), [&](std::size_t s) { return std::pair{pairs_[s].i, pairs_[s].j}; });
+    layout_sums();
   }
   stats_.pairs = pairs_.size();
   plate_pairs_.clear();
@@ -579,8 +604,8 @@ void World::rebuild_neighbors() {
 
 template <bool KV>
 void World::beams_range(std::size_t s0, std::size_t s1, double& u, double& p) {
-  const BeamBatch batch{slot_.data(), &lanes_, pos_.data(), vel_.data(), eta_, beam_push_.on_i.data(),
-                        beam_push_.on_j.data()};
+  const BeamBatch batch{slot_.data(), &lanes_, pos_.data(), vel_.data(), eta_, beam_push_.on_i,
+                        beam_push_.on_j};
   if (avx2_)
     beam_batch_avx2<KV>(batch, s0, s1, u, p);
   else
@@ -716,21 +741,13 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
 void World::sum_grain(std::size_t g) {
   // Beams then contacts, each in ascending item order (see Pushes).
   double fx = 0.0, fy = 0.0, m = 0.0;
-  auto add = [&](const Pushes& p) {
-    for (std::uint32_t e = p.j_start[g]; e < p.j_start[g + 1]; ++e) {
-      const Push& q = p.on_j[p.j_slot[e]];
-      fx += q.fx;
-      fy += q.fy;
-      m += q.m;
-    }
-    for (std::uint32_t e = p.i_start[g]; e < p.i_start[g + 1]; ++e) {
-      fx += p.on_i[e].fx;
-      fy += p.on_i[e].fy;
-      m += p.on_i[e].m;
-    }
-  };
-  if (!slot_.empty()) add(beam_push_);
-  if (!pairs_.empty()) add(pair_push_);
+  const Push* store = push_store_.data();
+  for (std::uint32_t e = sum_start_[g]; e < sum_start_[g + 1]; ++e) {
+    const Push& q = store[sum_order_[e]];
+    fx += q.fx;
+    fy += q.fy;
+    m += q.m;
+  }
   force_[3 * g] = fx;
   force_[3 * g + 1] = fy;
   force_[3 * g + 2] = m;

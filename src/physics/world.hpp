@@ -203,11 +203,23 @@ class World {
   /// items sorted by (j, i), so that grain g reads its j-pushes at on_j[j_slot[e]] for e in
   /// j_start[g] … j_start[g + 1]. An item that exerts no force pushes zeros, which leave a sum
   /// that starts at +0 unchanged bit for bit.
+  ///
+  /// on_i and on_j point into push_store_ (layout_sums), and sum_order_ lists, grain after grain
+  /// (grain g: sum_start_[g] … sum_start_[g + 1]), the places in push_store_ of its pushes in
+  /// the order they are summed: beams' j-pushes, beams' i-pushes, pairs' j-pushes, pairs'
+  /// i-pushes, each in ascending item order. One list per grain is one loop with one exit to
+  /// predict instead of four.
   struct Pushes {
-    std::vector<Push> on_i, on_j;
+    Push* on_i = nullptr;
+    Push* on_j = nullptr;
+    std::size_t m = 0;
     std::vector<std::uint32_t> j_slot, i_start, j_start;
     template <class Ends> void layout(std::size_t n_grains, std::size_t m, Ends ends);
+    [[nodiscard]] bool has(std::size_t g) const { return !i_start.empty() && g + 1 < i_start.size(); }
   };
+  void layout_sums();
+  std::vector<Push> push_store_;
+  std::vector<std::uint32_t> sum_order_, sum_start_;
   Pushes beam_push_;
 
   // contacts
