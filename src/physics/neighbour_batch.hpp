@@ -49,6 +49,10 @@ struct NeighbourLanes {
   bool add(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const geometry::ChainIndex& c,
            const geometry::SharedEdgeCert& cert, double delta_phi, const Vec2& Ri, const Vec2& Rj, const Vec2& vi,
            double w_i, const Vec2& vj, double w_j, double damp_scale, std::uint32_t id);
+  /// The same without taking the lane: writes lane n, and n += 1 keeps it.
+  void put(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const geometry::ChainIndex& c,
+           const geometry::SharedEdgeCert& cert, double delta_phi, const Vec2& Ri, const Vec2& Rj, const Vec2& vi,
+           double w_i, const Vec2& vj, double w_j, double damp_scale, std::uint32_t id);
 };
 
 /// True when the kernel would give this pair status kNone because P_j's shared-edge line
@@ -67,10 +71,18 @@ inline bool separated_under_certificate(std::span<const Vec2> Pi, std::span<cons
   const double fx = b2x - b1x, fy = b2y - b1y;
   const double d11 = fx * (a1y - b1y) - fy * (a1x - b1x);  // side(b1, f, a1)
   const double d12 = fx * (a2y - b1y) - fy * (a2x - b1x);  // side(b1, f, a2)
-  return d11 <= 0.0 && d12 <= 0.0 && std::abs(delta_phi) <= cert.kappa && d11 < cert.margin_i;
+  // & rather than &&: all four tests, and no branch.
+  return (d11 <= 0.0) & (d12 <= 0.0) & (std::abs(delta_phi) <= cert.kappa) & (d11 < cert.margin_i);
 }
 
 inline bool NeighbourLanes::add(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const geometry::ChainIndex& c,
+                         const geometry::SharedEdgeCert& cert, double delta_phi, const Vec2& Ri, const Vec2& Rj,
+                         const Vec2& vi, double w_i, const Vec2& vj, double w_j, double damp_scale, std::uint32_t id) {
+  put(Pi, Pj, c, cert, delta_phi, Ri, Rj, vi, w_i, vj, w_j, damp_scale, id);
+  return ++n == W;
+}
+
+inline void NeighbourLanes::put(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const geometry::ChainIndex& c,
                          const geometry::SharedEdgeCert& cert, double delta_phi, const Vec2& Ri, const Vec2& Rj,
                          const Vec2& vi, double w_i, const Vec2& vj, double w_j, double damp_scale, std::uint32_t id) {
   const std::size_t l = n;
@@ -96,7 +108,6 @@ inline bool NeighbourLanes::add(std::span<const Vec2> Pi, std::span<const Vec2> 
   margin_j[l] = cert.margin_j;
   dphi[l] = delta_phi;
   pair[l] = id;
-  return ++n == W;
 }
 
 /// Lanes 0 … L.n - 1 (the lanes past n up to a multiple of the width are zeroed and ignored).

@@ -702,17 +702,15 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
       // Tessellation neighbours near their rest shapes: the O(1) test and overlap.
       const double dphi = pos_[3 * i + 2] - pos_[3 * j + 2];
       if (avx2_) {
-        // A lane's pushes are written by flush; a pair apart under its certificate has none.
-        if (separated_under_certificate(polygon(i), polygon(j), pr.chain, pr.cert, dphi)) {
-          pair_push_.on_i[s] = Push{0.0, 0.0, 0.0};
-          pair_push_.on_j[s] = Push{0.0, 0.0, 0.0};
-          continue;
-        }
-        if (lanes.add(polygon(i), polygon(j), pr.chain, pr.cert, dphi, {pos_[3 * i], pos_[3 * i + 1]},
-                      {pos_[3 * j], pos_[3 * j + 1]}, {vel_[3 * i], vel_[3 * i + 1]}, vel_[3 * i + 2],
-                      {vel_[3 * j], vel_[3 * j + 1]}, vel_[3 * j + 2], pr.damp_scale,
-                      static_cast<std::uint32_t>(s)))
-          flush();
+        // The pair takes the next lane, which is kept unless the pair is apart under its
+        // certificate (no force: zero pushes). No branch on that, half the pairs either way.
+        pair_push_.on_i[s] = Push{0.0, 0.0, 0.0};
+        pair_push_.on_j[s] = Push{0.0, 0.0, 0.0};
+        lanes.put(polygon(i), polygon(j), pr.chain, pr.cert, dphi, {pos_[3 * i], pos_[3 * i + 1]},
+                  {pos_[3 * j], pos_[3 * j + 1]}, {vel_[3 * i], vel_[3 * i + 1]}, vel_[3 * i + 2],
+                  {vel_[3 * j], vel_[3 * j + 1]}, vel_[3 * j + 2], pr.damp_scale, static_cast<std::uint32_t>(s));
+        lanes.n += !separated_under_certificate(polygon(i), polygon(j), pr.chain, pr.cert, dphi);
+        if (lanes.n == NeighbourLanes::W) flush();
         continue;
       }
       // No force unless a contact is found below (here and for the other pairs).
