@@ -405,10 +405,12 @@ void World::layout_sums() {
     for (std::uint32_t e = p.j_start[g]; e < p.j_start[g + 1]; ++e) sum_order_.push_back(base_j + p.j_slot[e]);
     for (std::uint32_t e = p.i_start[g]; e < p.i_start[g + 1]; ++e) sum_order_.push_back(base_i + e);
   };
+  first_partner_.resize(n_);
   for (std::size_t g = 0; g < n_; ++g) {
     append(beam_push_, g);
     append(pair_push_, g);
     sum_start_[g + 1] = static_cast<std::uint32_t>(sum_order_.size());
+    first_partner_[g] = first_partner(g);
   }
 }
 
@@ -819,7 +821,7 @@ void World::phase_forces() {
         if (contacts) (this->*contacts_fn_)(pair_push_.i_start[g0], pair_push_.i_start[g1], part);
         const auto c2 = Clock::now();
         for (std::size_t g = g0; g < g1; ++g) {
-          if (range_start > 0 && first_partner(g) < range_start)
+          if (range_start > 0 && first_partner_[g] < range_start)
             deferred.push_back(static_cast<std::uint32_t>(g));
           else
             sum_grain(g);

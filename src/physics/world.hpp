@@ -220,6 +220,7 @@ class World {
   void layout_sums();
   std::vector<Push> push_store_;
   std::vector<std::uint32_t> sum_order_, sum_start_;
+  std::vector<std::uint32_t> first_partner_;  // per grain: first_partner(g), kept by layout_sums
   Pushes beam_push_;
 
   // contacts
