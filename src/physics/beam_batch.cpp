@@ -41,8 +41,7 @@ void beam_batch_scalar(const BeamBatch& b, std::size_t begin, std::size_t end, d
     } else {
       r = beam_force_e0<false>(xi, xj, pos[3 * i + 2], pos[3 * j + 2], bs.rest, bs.e0);
     }
-    b.on_i[s] = Push{r.f_i.x(), r.f_i.y(), r.m_i};
-    b.on_j[s] = Push{r.f_j.x(), r.f_j.y(), r.m_j};
+    b.push[s] = Push{r.f_j.x(), r.f_j.y(), {r.m_i, r.m_j}};
     u += r.energy;
     p += r.power;
   }
@@ -50,6 +49,21 @@ void beam_batch_scalar(const BeamBatch& b, std::size_t begin, std::size_t end, d
 
 template void beam_batch_scalar<true>(const BeamBatch&, std::size_t, std::size_t, double&, double&);
 template void beam_batch_scalar<false>(const BeamBatch&, std::size_t, std::size_t, double&, double&);
+
+void sum_pushes(const Push* store, const std::uint32_t* codes, std::uint32_t begin, std::uint32_t end, double* out) {
+  static constexpr double kSide[2] = {-1.0, 1.0};  // on i: −f; on j: f
+  double fx = 0.0, fy = 0.0, m = 0.0;
+  for (std::uint32_t e = begin; e < end; ++e) {
+    const std::uint32_t code = codes[e], side = code & 1u;
+    const Push& q = store[code >> 1];
+    fx += kSide[side] * q.fx;
+    fy += kSide[side] * q.fy;
+    m += q.m[side];
+  }
+  out[0] = fx;
+  out[1] = fy;
+  out[2] = m;
+}
 
 bool have_avx2() { return __builtin_cpu_supports("avx2") != 0; }
 bool have_avx512() {
@@ -148,16 +162,15 @@ bool beam_group_avx2(const BeamBatch& b, std::size_t s, double* e_out, double* p
   const __m256d mj = mul(mk, add(mul(c(2.0), t1), mul(c(4.0), t2)));
   const __m256d fjx = sub(mul(_mm256_xor_pd(Q, sign), ey), mul(N, ex));
   const __m256d fjy = sub(mul(Q, ex), mul(N, ey));
-  alignas(32) double ax[4], ay[4], ami[4], amj[4];
-  _mm256_store_pd(ax, fjx);
-  _mm256_store_pd(ay, fjy);
-  _mm256_store_pd(ami, mi);
-  _mm256_store_pd(amj, mj);
+  // The four pushes (fx, fy, m_i, m_j) by a 4 × 4 transpose, one store each.
+  const __m256d f02 = _mm256_unpacklo_pd(fjx, fjy), f13 = _mm256_unpackhi_pd(fjx, fjy);  // lanes 0, 2 / 1, 3
+  const __m256d m02 = _mm256_unpacklo_pd(mi, mj), m13 = _mm256_unpackhi_pd(mi, mj);
+  double* out = &b.push[s].fx;
+  _mm256_storeu_pd(out, _mm256_permute2f128_pd(f02, m02, 0x20));
+  _mm256_storeu_pd(out + 4, _mm256_permute2f128_pd(f13, m13, 0x20));
+  _mm256_storeu_pd(out + 8, _mm256_permute2f128_pd(f02, m02, 0x31));
+  _mm256_storeu_pd(out + 12, _mm256_permute2f128_pd(f13, m13, 0x31));
   _mm256_storeu_pd(e_out, energy);
-  for (std::size_t q = 0; q < 4; ++q) {
-    b.on_i[s + q] = Push{-ax[q], -ay[q], ami[q]};
-    b.on_j[s + q] = Push{ax[q], ay[q], amj[q]};
-  }
   return true;
 }
 
@@ -179,6 +192,26 @@ void beam_batch_avx2(const BeamBatch& b, std::size_t begin, std::size_t end, dou
     }
   }
   beam_batch_scalar<KV>(b, s, end, u, p);
+}
+
+void sum_pushes_avx2(const Push* store, const std::uint32_t* codes, std::uint32_t begin, std::uint32_t end,
+                     double* out) {
+  // Lanes (fx, fy, m, ·): as the grain's i the push times (−1, −1, 1, 0); as its j, with its
+  // moments swapped, times (1, 1, 1, 0). ±1 × x is ±x exactly, so each lane is the scalar sum.
+  alignas(32) static constexpr double kScale[2][4] = {{-1.0, -1.0, 1.0, 0.0}, {1.0, 1.0, 1.0, 0.0}};
+  // vpermilpd picks within each 128-bit half by bit 1: (0, 2, 0, 2) keeps, (0, 2, 2, 0) swaps the upper pair.
+  const __m256i swap[2] = {_mm256_setr_epi64x(0, 2, 0, 2), _mm256_setr_epi64x(0, 2, 2, 0)};
+  __m256d acc = _mm256_setzero_pd();
+  for (std::uint32_t e = begin; e < end; ++e) {
+    const std::uint32_t code = codes[e], side = code & 1u;
+    const __m256d q = _mm256_loadu_pd(&store[code >> 1].fx);
+    acc = add(acc, mul(_mm256_permutevar_pd(q, swap[side]), _mm256_load_pd(kScale[side])));
+  }
+  alignas(32) double r[4];
+  _mm256_store_pd(r, acc);
+  out[0] = r[0];
+  out[1] = r[1];
+  out[2] = r[2];
 }
 
 template void beam_batch_avx2<true>(const BeamBatch&, std::size_t, std::size_t, double&, double&);

@@ -16,10 +16,14 @@
 
 namespace crackle::physics {
 
-/// What one item (beam or contact pair) adds to the force and torque of one of its two grains.
+/// What one item (beam or contact pair) exerts on its two grains: the force (fx, fy) on its j
+/// (on its i, minus that: the force laws give f_i = -f_j exactly) and the moments on its i and on
+/// its j. 32 bytes, one AVX2 store.
 struct Push {
-  double fx, fy, m;
+  double fx, fy;
+  double m[2];  ///< m[0] on i, m[1] on j
 };
+static_assert(sizeof(Push) == 4 * sizeof(double));
 
 /// One intact beam as the beams phase reads it.
 struct BeamSlot {
@@ -37,15 +41,14 @@ struct BeamLanes {
 };
 
 /// Inputs and outputs of a batch: grain positions and velocities (x, y, φ per grain), the
-/// Kelvin–Voigt time η, and the pushes of beam s on its i and on its j.
+/// Kelvin–Voigt time η, and the push of beam s.
 struct BeamBatch {
   const BeamSlot* slot = nullptr;
   const BeamLanes* lanes = nullptr;
   const double* pos = nullptr;
   const double* vel = nullptr;
   double eta = 0.0;
-  Push* on_i = nullptr;
-  Push* on_j = nullptr;
+  Push* push = nullptr;
 };
 
 /// Beams begin … end - 1: writes their pushes and adds their elastic energies to u and (with
@@ -56,6 +59,14 @@ void beam_batch_scalar(const BeamBatch& b, std::size_t begin, std::size_t end, d
 /// The same with AVX2 (bit for bit the same results). Call only when have_avx2().
 template <bool KV>
 void beam_batch_avx2(const BeamBatch& b, std::size_t begin, std::size_t end, double& u, double& p);
+
+/// The force and moment on one grain from its pushes: for e = begin … end - 1 in order, code
+/// c = codes[e] takes store[c >> 1] as the grain's j (c odd: + f, m[1]) or its i (c even:
+/// − f, m[0]); out = (Σ fx, Σ fy, Σ m), each a sum from +0 in that order.
+void sum_pushes(const Push* store, const std::uint32_t* codes, std::uint32_t begin, std::uint32_t end, double* out);
+/// The same with AVX2 (one push per instruction; the same bits). Call only when have_avx2().
+void sum_pushes_avx2(const Push* store, const std::uint32_t* codes, std::uint32_t begin, std::uint32_t end,
+                     double* out);
 
 /// True when this processor runs the AVX2 kernels.
 bool have_avx2();

@@ -390,20 +390,17 @@ void World::Pushes::layout(std::size_t n_grains, std::size_t items, Ends ends) {
 
 void World::layout_sums() {
   const std::size_t nb = beam_push_.m, np = pair_push_.m;
-  push_store_.assign(2 * (nb + np), Push{0.0, 0.0, 0.0});
-  beam_push_.on_i = push_store_.data();
-  beam_push_.on_j = beam_push_.on_i + nb;
-  pair_push_.on_i = beam_push_.on_j + nb;
-  pair_push_.on_j = pair_push_.on_i + np;
+  push_store_.assign(nb + np, Push{0.0, 0.0, {0.0, 0.0}});
+  beam_push_.push = push_store_.data();
+  pair_push_.push = beam_push_.push + nb;
   sum_order_.clear();
   sum_order_.reserve(2 * (nb + np));
   sum_start_.assign(n_ + 1, 0);
   auto append = [&](const Pushes& p, std::size_t g) {
     if (!p.has(g)) return;
-    const auto base_i = static_cast<std::uint32_t>(p.on_i - push_store_.data());
-    const auto base_j = static_cast<std::uint32_t>(p.on_j - push_store_.data());
-    for (std::uint32_t e = p.j_start[g]; e < p.j_start[g + 1]; ++e) sum_order_.push_back(base_j + p.j_slot[e]);
-    for (std::uint32_t e = p.i_start[g]; e < p.i_start[g + 1]; ++e) sum_order_.push_back(base_i + e);
+    const auto base = static_cast<std::uint32_t>(p.push - push_store_.data());
+    for (std::uint32_t e = p.j_start[g]; e < p.j_start[g + 1]; ++e) sum_order_.push_back(2 * (base + p.j_slot[e]) + 1);
+    for (std::uint32_t e = p.i_start[g]; e < p.i_start[g + 1]; ++e) sum_order_.push_back(2 * (base + e));
   };
   first_partner_.resize(n_);
   for (std::size_t g = 0; g < n_; ++g) {
@@ -606,8 +603,7 @@ void World::rebuild_neighbors() {
 
 template <bool KV>
 void World::beams_range(std::size_t s0, std::size_t s1, double& u, double& p) {
-  const BeamBatch batch{slot_.data(), &lanes_, pos_.data(), vel_.data(), eta_, beam_push_.on_i,
-                        beam_push_.on_j};
+  const BeamBatch batch{slot_.data(), &lanes_, pos_.data(), vel_.data(), eta_, beam_push_.push};
   if (avx2_)
     beam_batch_avx2<KV>(batch, s0, s1, u, p);
   else
@@ -623,9 +619,8 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
     const ContactBody bi{{pos_[3 * i], pos_[3 * i + 1]}, {vel_[3 * i], vel_[3 * i + 1]}, vel_[3 * i + 2], mass_[i]};
     const ContactBody bj{{pos_[3 * j], pos_[3 * j + 1]}, {vel_[3 * j], vel_[3 * j + 1]}, vel_[3 * j + 2], mass_[j]};
     const ContactForce f = contact_force_scaled<Damping, Friction>(o, bi, bj, grain_contact_, pr.damp_scale);
-    // The serial scatter this replaces did force_i -= f_j: the same as adding -f_j.
-    pair_push_.on_i[s] = Push{-f.f_j.x(), -f.f_j.y(), f.tau_i};
-    pair_push_.on_j[s] = Push{f.f_j.x(), f.f_j.y(), f.tau_j};
+    // The serial scatter this replaces did force_i -= f_j: the same as adding -1 × f_j (sum_grain).
+    pair_push_.push[s] = Push{f.f_j.x(), f.f_j.y(), {f.tau_i, f.tau_j}};
     // Powers at the contact point: elastic part into the "spring", damping parts dissipated.
     part.pe += -f.fn_elastic * f.vn;
     part.pd += -(f.fn_damping * f.vn + f.ft * f.vt);
@@ -670,8 +665,7 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
       const std::size_t s = lanes.pair[l];
       const double status = lanes.status[l];
       if (status >= NeighbourLanes::kHandBack) {  // rare: decided by the scalar rules
-        pair_push_.on_i[s] = Push{0.0, 0.0, 0.0};
-        pair_push_.on_j[s] = Push{0.0, 0.0, 0.0};
+        pair_push_.push[s] = Push{0.0, 0.0, {0.0, 0.0}};
         const Pair& pr = pairs_[s];
         const std::uint32_t i = pr.i, j = pr.j;
         if (status == NeighbourLanes::kGeneric) {
@@ -688,8 +682,7 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
       // kContact or kNone, without a branch: a lane with no contact holds zeros.
       const bool contact = status == NeighbourLanes::kContact;
       sep_edge_[s] = contact ? -1 : sep_edge_[s];
-      pair_push_.on_i[s] = Push{-lanes.fjx[l], -lanes.fjy[l], lanes.tau_i[l]};
-      pair_push_.on_j[s] = Push{lanes.fjx[l], lanes.fjy[l], lanes.tau_j[l]};
+      pair_push_.push[s] = Push{lanes.fjx[l], lanes.fjy[l], {lanes.tau_i[l], lanes.tau_j[l]}};
       part.pe += lanes.p_el[l];
       part.pd += lanes.p_dis[l];
       part.evaluated += contact;
@@ -706,8 +699,7 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
       if (avx2_) {
         // The pair takes the next lane, which is kept unless the pair is apart under its
         // certificate (no force: zero pushes). No branch on that, half the pairs either way.
-        pair_push_.on_i[s] = Push{0.0, 0.0, 0.0};
-        pair_push_.on_j[s] = Push{0.0, 0.0, 0.0};
+        pair_push_.push[s] = Push{0.0, 0.0, {0.0, 0.0}};
         lanes.put(polygon(i), polygon(j), pr.chain, pr.cert, dphi, {pos_[3 * i], pos_[3 * i + 1]},
                   {pos_[3 * j], pos_[3 * j + 1]}, {vel_[3 * i], vel_[3 * i + 1]}, vel_[3 * i + 2],
                   {vel_[3 * j], vel_[3 * j + 1]}, vel_[3 * j + 2], pr.damp_scale, static_cast<std::uint32_t>(s));
@@ -716,8 +708,7 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
         continue;
       }
       // No force unless a contact is found below (here and for the other pairs).
-      pair_push_.on_i[s] = Push{0.0, 0.0, 0.0};
-      pair_push_.on_j[s] = Push{0.0, 0.0, 0.0};
+      pair_push_.push[s] = Push{0.0, 0.0, {0.0, 0.0}};
       geometry::Overlap o;
       const auto res = geometry::neighbour_overlap(polygon(i), polygon(j), {pos_[3 * i], pos_[3 * i + 1]},
                                                    {pos_[3 * j], pos_[3 * j + 1]}, dphi, pr.cert, min_area_, o);
@@ -727,8 +718,7 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
         continue;
       }
     } else {
-      pair_push_.on_i[s] = Push{0.0, 0.0, 0.0};
-      pair_push_.on_j[s] = Push{0.0, 0.0, 0.0};
+      pair_push_.push[s] = Push{0.0, 0.0, {0.0, 0.0}};
       const double* bxi = box_.data() + 4 * i;
       const double* bxj = box_.data() + 4 * j;
       if (bxi[0] > bxj[2] || bxj[0] > bxi[2] || bxi[1] > bxj[3] || bxj[1] > bxi[3]) continue;
@@ -740,17 +730,10 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
 
 void World::sum_grain(std::size_t g) {
   // Beams then contacts, each in ascending item order (see Pushes).
-  double fx = 0.0, fy = 0.0, m = 0.0;
-  const Push* store = push_store_.data();
-  for (std::uint32_t e = sum_start_[g]; e < sum_start_[g + 1]; ++e) {
-    const Push& q = store[sum_order_[e]];
-    fx += q.fx;
-    fy += q.fy;
-    m += q.m;
-  }
-  force_[3 * g] = fx;
-  force_[3 * g + 1] = fy;
-  force_[3 * g + 2] = m;
+  if (avx2_)
+    sum_pushes_avx2(push_store_.data(), sum_order_.data(), sum_start_[g], sum_start_[g + 1], &force_[3 * g]);
+  else
+    sum_pushes(push_store_.data(), sum_order_.data(), sum_start_[g], sum_start_[g + 1], &force_[3 * g]);
 }
 
 std::uint32_t World::first_partner(std::size_t g) const {

@@ -194,24 +194,24 @@ class World {
   // and run.simd_isa allows it (the same to round-off as the scalar path; the two widths the same
   // bits)
   bool avx2_ = false, avx512_ = false;
-  /// The items' pushes, laid out so that each grain sums its own in ascending item order —
-  /// the order of a serial scatter over the items, so the sums are the same bit for bit
-  /// whatever the thread count. Items are sorted by (i, j): for grain g the items where g is j
-  /// (i < g) come first, sorted by i, then those where g is i, which are contiguous. on_i[s]
-  /// and on_j[s] are item s's pushes on its i and on its j, both written in item order (a
-  /// thread writes only the cache lines of its own items: no false sharing); j_slot lists the
-  /// items sorted by (j, i), so that grain g reads its j-pushes at on_j[j_slot[e]] for e in
-  /// j_start[g] … j_start[g + 1]. An item that exerts no force pushes zeros, which leave a sum
-  /// that starts at +0 unchanged bit for bit.
+  /// The items' pushes (one Push per item: the force on its j and both moments), laid out so
+  /// that each grain sums its own in ascending item order — the order of a serial scatter over
+  /// the items, so the sums are the same bit for bit whatever the thread count. Items are sorted
+  /// by (i, j): for grain g the items where g is j (i < g) come first, sorted by i, then those
+  /// where g is i, which are contiguous. push[s] is written in item order (a thread writes only
+  /// the cache lines of its own items: no false sharing); j_slot lists the items sorted by (j, i),
+  /// j_start[g] … j_start[g + 1] and i_start[g] … i_start[g + 1] bound grain g's. An item that
+  /// exerts no force pushes zeros, which leave a sum that starts at +0 unchanged bit for bit
+  /// (−0 on the i side too: a sum that starts at +0 never becomes −0).
   ///
-  /// on_i and on_j point into push_store_ (layout_sums), and sum_order_ lists, grain after grain
-  /// (grain g: sum_start_[g] … sum_start_[g + 1]), the places in push_store_ of its pushes in
-  /// the order they are summed: beams' j-pushes, beams' i-pushes, pairs' j-pushes, pairs'
-  /// i-pushes, each in ascending item order. One list per grain is one loop with one exit to
-  /// predict instead of four.
+  /// push points into push_store_ (beams, then pairs; layout_sums), and sum_order_ lists, grain
+  /// after grain (grain g: sum_start_[g] … sum_start_[g + 1]), 2 × (place in push_store_) + side
+  /// (0: the grain is the item's i and takes −f and m[0]; 1: its j, f and m[1]) in the order they
+  /// are summed: beams' j-items, beams' i-items, pairs' j-items, pairs' i-items, each in ascending
+  /// item order. One list per grain is one loop with one exit to predict instead of four; −1 × f
+  /// is −f exactly, so the sums are those of separate pushes on i and on j.
   struct Pushes {
-    Push* on_i = nullptr;
-    Push* on_j = nullptr;
+    Push* push = nullptr;
     std::size_t m = 0;
     std::vector<std::uint32_t> j_slot, i_start, j_start;
     template <class Ends> void layout(std::size_t n_grains, std::size_t m, Ends ends);

@@ -62,7 +62,7 @@ Beams make(std::size_t n_beams, double strain, double turn, std::size_t odd, uns
 }
 
 struct Out {
-  std::vector<Push> on_i, on_j;
+  std::vector<Push> push;
   double u = 0.0, p = 0.0;
 };
 
@@ -70,9 +70,8 @@ template <bool KV>
 Out run(const Beams& st, bool avx2) {
   Out o;
   const std::size_t m = st.slots.size();
-  o.on_i.assign(m, Push{1.0, 1.0, 1.0});
-  o.on_j.assign(m, Push{1.0, 1.0, 1.0});
-  const BeamBatch b{st.slots.data(), &st.lanes, st.pos.data(), st.vel.data(), 0.3, o.on_i.data(), o.on_j.data()};
+  o.push.assign(m, Push{1.0, 1.0, {1.0, 1.0}});
+  const BeamBatch b{st.slots.data(), &st.lanes, st.pos.data(), st.vel.data(), 0.3, o.push.data()};
   if (avx2)
     beam_batch_avx2<KV>(b, 0, m, o.u, o.p);
   else
@@ -86,7 +85,7 @@ void expect_identical(const Beams& st) {
   const std::size_t m = st.slots.size();
   std::size_t differ = 0;
   for (std::size_t q = 0; q < m; ++q)
-    differ += std::memcmp(&s.on_i[q], &v.on_i[q], sizeof(Push)) != 0 || std::memcmp(&s.on_j[q], &v.on_j[q], sizeof(Push)) != 0;
+    differ += std::memcmp(&s.push[q], &v.push[q], sizeof(Push)) != 0;
   EXPECT_EQ(differ, 0u) << "of " << m << " beams";
   EXPECT_EQ(std::memcmp(&s.u, &v.u, sizeof(double)), 0) << s.u << " vs " << v.u;
   EXPECT_EQ(std::memcmp(&s.p, &v.p, sizeof(double)), 0) << s.p << " vs " << v.p;
@@ -103,12 +102,13 @@ TEST(BeamBatch, ScalarBatchIsTheBeamLaw) {
     const BeamRates rates{{v[3 * b.i], v[3 * b.i + 1]}, {v[3 * b.j], v[3 * b.j + 1]}, v[3 * b.i + 2], v[3 * b.j + 2], 0.3};
     const BeamResult r = beam_force_e0<true>({x[3 * b.i], x[3 * b.i + 1]}, {x[3 * b.j], x[3 * b.j + 1]}, x[3 * b.i + 2],
                                              x[3 * b.j + 2], b.rest, b.e0, rates);
-    EXPECT_EQ(o.on_i[s].fx, r.f_i.x());
-    EXPECT_EQ(o.on_i[s].fy, r.f_i.y());
-    EXPECT_EQ(o.on_i[s].m, r.m_i);
-    EXPECT_EQ(o.on_j[s].fx, r.f_j.x());
-    EXPECT_EQ(o.on_j[s].fy, r.f_j.y());
-    EXPECT_EQ(o.on_j[s].m, r.m_j);
+    EXPECT_EQ(o.push[s].fx, r.f_j.x());
+    EXPECT_EQ(o.push[s].fy, r.f_j.y());
+    EXPECT_EQ(o.push[s].m[0], r.m_i);
+    EXPECT_EQ(o.push[s].m[1], r.m_j);
+    // A push holds the force on j only: the World sums -1 × f on i, which must be f_i exactly.
+    const Vec2 minus_fj = -r.f_j;
+    EXPECT_EQ(std::memcmp(r.f_i.data(), minus_fj.data(), sizeof(minus_fj)), 0);
     u += r.energy;
     p += r.power;
   }
@@ -141,23 +141,60 @@ TEST(BeamBatch, Avx2KernelHandlesRangesThatAreNotAlignedToFour) {
     Out s, v;
     const std::size_t m = st.slots.size();
     for (Out* o : {&s, &v}) {
-      o->on_i.assign(m, Push{7.0, 7.0, 7.0});
-      o->on_j.assign(m, Push{7.0, 7.0, 7.0});
+      o->push.assign(m, Push{7.0, 7.0, {7.0, 7.0}});
     }
-    const BeamBatch bs{st.slots.data(), &st.lanes, st.pos.data(), st.vel.data(), 0.3, s.on_i.data(), s.on_j.data()};
-    const BeamBatch bv{st.slots.data(), &st.lanes, st.pos.data(), st.vel.data(), 0.3, v.on_i.data(), v.on_j.data()};
+    const BeamBatch bs{st.slots.data(), &st.lanes, st.pos.data(), st.vel.data(), 0.3, s.push.data()};
+    const BeamBatch bv{st.slots.data(), &st.lanes, st.pos.data(), st.vel.data(), 0.3, v.push.data()};
     beam_batch_scalar<true>(bs, begin, m - 2, s.u, s.p);
     beam_batch_avx2<true>(bv, begin, m - 2, v.u, v.p);
-    EXPECT_EQ(std::memcmp(s.on_i.data(), v.on_i.data(), m * sizeof(Push)), 0) << "begin " << begin;
-    EXPECT_EQ(std::memcmp(s.on_j.data(), v.on_j.data(), m * sizeof(Push)), 0) << "begin " << begin;
+    EXPECT_EQ(std::memcmp(s.push.data(), v.push.data(), m * sizeof(Push)), 0) << "begin " << begin;
     EXPECT_EQ(s.u, v.u);
     EXPECT_EQ(s.p, v.p);
     // Slots outside the range are left alone.
-    EXPECT_EQ(v.on_i[m - 1].fx, 7.0);
+    EXPECT_EQ(v.push[m - 1].fx, 7.0);
     if (begin > 0) {
-      EXPECT_EQ(v.on_j[0].m, 7.0);
+      EXPECT_EQ(v.push[0].m[1], 7.0);
     }
   }
+}
+
+
+// The force sums: each code takes one push as the grain's i (−f, m[0]) or its j (f, m[1]). The
+// reference sums separate pushes on i (−f stored) and on j in the same order, as the World did
+// before pushes were shared; scalar and AVX2 forms must both give its bits.
+TEST(SumPushes, SharedPushesSumLikeSeparateOnesInBothForms) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Push> store(500);
+  for (Push& q : store) q = Push{u(rng), u(rng), {u(rng), u(rng)}};
+  store[7] = Push{0.0, -0.0, {0.0, -0.0}};  // signed zeros: −1 × (+0) is −0, as stored before
+  std::vector<std::uint32_t> codes;
+  std::vector<std::uint32_t> start{0};
+  for (int g = 0; g < 200; ++g) {
+    const int k = static_cast<int>(rng() % 17);  // 0 … 16 pushes, empty lists included
+    for (int e = 0; e < k; ++e) codes.push_back(static_cast<std::uint32_t>(rng() % (2 * store.size())));
+    if (g == 3) codes.push_back(2 * 7), codes.push_back(2 * 7 + 1);
+    start.push_back(static_cast<std::uint32_t>(codes.size()));
+  }
+  int compared = 0;
+  for (std::size_t g = 0; g + 1 < start.size(); ++g) {
+    double ref[3] = {0.0, 0.0, 0.0};
+    for (std::uint32_t e = start[g]; e < start[g + 1]; ++e) {
+      const Push& q = store[codes[e] >> 1];
+      const bool on_j = (codes[e] & 1u) != 0;
+      const double sep[3] = {on_j ? q.fx : -q.fx, on_j ? q.fy : -q.fy, on_j ? q.m[1] : q.m[0]};
+      for (int c = 0; c < 3; ++c) ref[c] += sep[c];
+    }
+    double scalar[3], wide[3];
+    sum_pushes(store.data(), codes.data(), start[g], start[g + 1], scalar);
+    ASSERT_EQ(std::memcmp(scalar, ref, sizeof ref), 0) << "grain " << g;
+    if (have_avx2()) {
+      sum_pushes_avx2(store.data(), codes.data(), start[g], start[g + 1], wide);
+      ASSERT_EQ(std::memcmp(wide, ref, sizeof ref), 0) << "grain " << g;
+    }
+    ++compared;
+  }
+  EXPECT_EQ(compared, 200);
 }
 
 }  // namespace
