@@ -390,6 +390,9 @@ void World::Pushes::layout(std::size_t n_grains, std::size_t items, Ends ends) {
 
 void World::layout_sums() {
   const std::size_t nb = beam_push_.m, np = pair_push_.m;
+  // Codes are 2 × place + side in 32 bits.
+  if (nb + np > std::numeric_limits<std::uint32_t>::max() / 2)
+    throw std::length_error("world: " + std::to_string(nb + np) + " beams and contact pairs exceed the 2^31 the force sums index");
   push_store_.assign(nb + np, Push{0.0, 0.0, {0.0, 0.0}});
   beam_push_.push = push_store_.data();
   pair_push_.push = beam_push_.push + nb;
