@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 namespace crackle::geometry {
 
@@ -355,8 +357,11 @@ ChainIndex chain_index(const SharedEdgeCert& cert, std::size_t ni, std::size_t n
   const std::size_t i1 = i0 + 1 == ni ? 0 : i0 + 1, j1 = j0 + 1 == nj ? 0 : j0 + 1;
   const std::size_t ip = i0 == 0 ? ni - 1 : i0 - 1, in = i1 + 1 == ni ? 0 : i1 + 1;
   const std::size_t j2 = j1 + 1 == nj ? 0 : j1 + 1, jp = j0 == 0 ? nj - 1 : j0 - 1;
-  auto u16 = [](std::size_t k) { return static_cast<std::uint16_t>(k); };
-  return ChainIndex{{u16(ip), u16(i0), u16(i1), u16(in)}, {u16(jp), u16(j0), u16(j1), u16(j2)}};
+  if (ni > kMaxChainVertices || nj > kMaxChainVertices)
+    throw std::length_error("chain_index: polygons of " + std::to_string(ni) + " and " + std::to_string(nj) +
+                            " vertices, more than the 256 a chain index holds");
+  auto u8 = [](std::size_t k) { return static_cast<std::uint8_t>(k); };
+  return ChainIndex{{u8(ip), u8(i0), u8(i1), u8(in)}, {u8(jp), u8(j0), u8(j1), u8(j2)}};
 }
 
 NeighbourResult neighbour_overlap(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const Vec2& Ri,

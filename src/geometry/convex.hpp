@@ -99,10 +99,12 @@ enum class NeighbourResult {
 /// The vertex indices of the two three-edge chains around a certified shared edge: P_i's
 /// a[0] → a[1] → a[2] → a[3] (i_prev, i0, i1, i_next; i_next = i_prev for a triangle) and P_j's
 /// b[0] → … → b[3] (j_prev, j0, j1, j_next). They depend only on the certificate and the polygons'
-/// vertex counts, so a pair list can keep them.
+/// vertex counts, so a pair list can keep them (8 bytes: polygons of at most kMaxChainVertices
+/// vertices; chain_index throws std::length_error for larger ones).
 struct ChainIndex {
-  std::uint16_t a[4], b[4];
+  std::uint8_t a[4], b[4];
 };
+inline constexpr std::size_t kMaxChainVertices = 256;
 ChainIndex chain_index(const SharedEdgeCert& cert, std::size_t ni, std::size_t nj);
 
 /// Overlap of two neighbours near their rest configuration, in O(1): when the certificate

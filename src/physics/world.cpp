@@ -554,14 +554,15 @@ void World::rebuild_neighbors() {
                 if (!broken_[b] && fx.beams) bonded = true;
               }
             if (!(bonded ? fx.bonded_contacts : fx.contacts)) continue;
-            Pair p{i, j, geometry::SharedEdgeCert{}, {}, 0, damping_scale(mass_[i], mass_[j], grain_contact_)};
-            if (beam >= 0) p.cert = shared_[static_cast<std::size_t>(beam)];
+            Pair p{i, j, geometry::SharedEdgeCert{}, damping_scale(mass_[i], mass_[j], grain_contact_), {}};
+            // (A chain index holds polygons of up to 256 vertices; larger ones take the general path.)
+            if (beam >= 0 && n_vertices_[i] <= geometry::kMaxChainVertices && n_vertices_[j] <= geometry::kMaxChainVertices)
+              p.cert = shared_[static_cast<std::size_t>(beam)];
             // Until the next rebuild every point of a grain moves less than skin/2 (the trigger
             // in phase_neighbors), so a gap between the outlines wider than the skin cannot close:
             // such a pair would only ever push zeros. Tessellation neighbours touch (gap ≈ 0).
             if (p.cert.i0 < 0 && geometry::separation_gap(polygon(i), polygon(j)) > skin) continue;
             if (p.cert.i0 >= 0) {
-              p.first_edge = static_cast<std::uint32_t>(p.cert.j0);
               p.chain = geometry::chain_index(p.cert, n_vertices_[i], n_vertices_[j]);
             } else {
               // Start clipping with the edge of j that faces i (outward normal closest to the
@@ -572,9 +573,9 @@ void World::rebuild_neighbors() {
               for (std::size_t k = 0; k < Pj.size(); ++k) {
                 const Vec2 e = Pj[k + 1 == Pj.size() ? 0 : k + 1] - Pj[k];
                 const double score = (e.y() * d.x() - e.x() * d.y()) / e.norm();
-                if (score > best) {
+                if (score > best && k < geometry::kMaxChainVertices) {
                   best = score;
-                  p.first_edge = static_cast<std::uint32_t>(k);
+                  p.chain.a[0] = static_cast<std::uint8_t>(k);
                 }
               }
             }
@@ -645,7 +646,7 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
         return;
     }
     const Vec2 Ri{pos_[3 * pr.i], pos_[3 * pr.i + 1]}, Rj{pos_[3 * pr.j], pos_[3 * pr.j + 1]};
-    const geometry::Overlap o = geometry::overlap_from_edge(pi, pj, Ri, Rj, min_area_, pr.first_edge);
+    const geometry::Overlap o = geometry::overlap_from_edge(pi, pj, Ri, Rj, min_area_, pr.first_edge());
     if (!o.valid) {
       sep = geometry::find_separating_edge(pi, pj);
       return;

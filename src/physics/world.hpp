@@ -228,13 +228,19 @@ class World {
   // (geometry::neighbour_overlap); i0 < 0 when the cells' outlines do not allow it.
   std::vector<geometry::SharedEdgeCert> shared_;
   static geometry::SharedEdgeCert find_shared_edge(const model::Specimen& sp, const model::Beam& b);
-  struct Pair {
+  struct Pair {  // 56 bytes: the contacts pass reads the whole list every step
     std::uint32_t i, j;
     geometry::SharedEdgeCert cert;  // i0 < 0: not tessellation neighbours (or no certificate)
-    geometry::ChainIndex chain;     // with a certificate: the chains around the shared edge
-    std::uint32_t first_edge;  // edge of j the generic clipping starts with
-    double damp_scale;       // sqrt(m_eff E t), see contact_force_scaled
+    double damp_scale;              // sqrt(m_eff E t), see contact_force_scaled
+    // With a certificate: the chains around the shared edge. Without: chain.a[0] is the edge of
+    // j the generic clipping starts with (first_edge()).
+    geometry::ChainIndex chain;
+    /// The edge of j the general clipper starts with: the shared edge for neighbours.
+    [[nodiscard]] std::size_t first_edge() const {
+      return cert.i0 >= 0 ? static_cast<std::size_t>(cert.j0) : std::size_t{chain.a[0]};
+    }
   };
+  static_assert(sizeof(Pair) == 56);
   std::vector<Pair> pairs_;
   Pushes pair_push_;
   std::vector<std::int32_t> sep_edge_;  // per pair: last separating edge (find_separating_edge), -1: none

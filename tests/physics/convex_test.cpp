@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <numbers>
 #include <random>
@@ -353,6 +354,27 @@ TEST(Overlap, SeparationGapIsALowerBoundOfTheDistance) {
   const Poly diag = {{2, 2}, {3, 2}, {3, 3}, {2, 3}};  // corner to corner: the gap is the axis gap
   EXPECT_NEAR(separation_gap(sq, diag), 1.0, 1e-15);
   EXPECT_LE(separation_gap(sq, sq), 0.0);
+}
+
+
+// Chain indices are one byte each: the largest polygons they hold wrap correctly, and larger
+// ones are refused (the World then gives the pair no certificate: the general clipper).
+TEST(ChainIndex, WrapsAtTheLastVertexAndRefusesMoreThan256) {
+  SharedEdgeCert cert;
+  cert.i0 = 255;
+  cert.j0 = 0;
+  const ChainIndex c = chain_index(cert, 256, 3);
+  const int a[4] = {c.a[0], c.a[1], c.a[2], c.a[3]}, b[4] = {c.b[0], c.b[1], c.b[2], c.b[3]};
+  EXPECT_EQ(a[0], 254);
+  EXPECT_EQ(a[1], 255);
+  EXPECT_EQ(a[2], 0);
+  EXPECT_EQ(a[3], 1);
+  EXPECT_EQ(b[0], 2);  // a triangle: j_prev = j_next
+  EXPECT_EQ(b[1], 0);
+  EXPECT_EQ(b[2], 1);
+  EXPECT_EQ(b[3], 2);
+  EXPECT_THROW((void)chain_index(cert, 257, 3), std::length_error);
+  EXPECT_THROW((void)chain_index(SharedEdgeCert{0, 0, 1.0, 0.0, 0.0}, 4, 300), std::length_error);
 }
 
 }  // namespace
