@@ -43,13 +43,9 @@ struct NeighbourLanes {
   std::uint32_t pair[W];
   std::size_t n = 0;
 
-  /// Appends pair `id` of certified neighbours: their chains `c` (geometry::chain_index), the
-  /// certificate and the relative rotation, the bodies' centres R, velocities v and angular
-  /// velocities w, the damping scale. Returns true when the lanes are full.
-  bool add(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const geometry::ChainIndex& c,
-           const geometry::SharedEdgeCert& cert, double delta_phi, const Vec2& Ri, const Vec2& Rj, const Vec2& vi,
-           double w_i, const Vec2& vj, double w_j, double damp_scale, std::uint32_t id);
-  /// The same without taking the lane: writes lane n, and n += 1 keeps it.
+  /// Writes pair `id` of certified neighbours to lane n (n += 1 keeps it; the lanes are full at
+  /// n == W): their chains `c` (geometry::chain_index), the certificate and the relative
+  /// rotation, the bodies' centres R, velocities v and angular velocities w, the damping scale.
   void put(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const geometry::ChainIndex& c,
            const geometry::SharedEdgeCert& cert, double delta_phi, const Vec2& Ri, const Vec2& Rj, const Vec2& vi,
            double w_i, const Vec2& vj, double w_j, double damp_scale, std::uint32_t id);
@@ -73,13 +69,6 @@ inline bool separated_under_certificate(std::span<const Vec2> Pi, std::span<cons
   const double d12 = fx * (a2y - b1y) - fy * (a2x - b1x);  // side(b1, f, a2)
   // & rather than &&: all four tests, and no branch.
   return (d11 <= 0.0) & (d12 <= 0.0) & (std::abs(delta_phi) <= cert.kappa) & (d11 < cert.margin_i);
-}
-
-inline bool NeighbourLanes::add(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const geometry::ChainIndex& c,
-                         const geometry::SharedEdgeCert& cert, double delta_phi, const Vec2& Ri, const Vec2& Rj,
-                         const Vec2& vi, double w_i, const Vec2& vj, double w_j, double damp_scale, std::uint32_t id) {
-  put(Pi, Pj, c, cert, delta_phi, Ri, Rj, vi, w_i, vj, w_j, damp_scale, id);
-  return ++n == W;
 }
 
 inline void NeighbourLanes::put(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const geometry::ChainIndex& c,

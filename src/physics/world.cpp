@@ -370,8 +370,7 @@ geometry::SharedEdgeCert World::find_shared_edge(const model::Specimen& sp, cons
 }
 
 template <class Ends>
-void World::Pushes::layout(std::size_t n_grains, std::size_t items, Ends ends) {
-  m = items;
+void World::Pushes::layout(std::size_t n_grains, std::size_t m, Ends ends) {
   j_slot.resize(m);
   i_start.assign(n_grains + 1, 0);
   j_start.assign(n_grains + 1, 0);
@@ -389,7 +388,7 @@ void World::Pushes::layout(std::size_t n_grains, std::size_t items, Ends ends) {
 }
 
 void World::layout_sums() {
-  const std::size_t nb = beam_push_.m, np = pair_push_.m;
+  const std::size_t nb = beam_push_.items(), np = pair_push_.items();
   // Codes are 2 × place + side in 32 bits.
   if (nb + np > std::numeric_limits<std::uint32_t>::max() / 2)
     throw std::length_error("world: " + std::to_string(nb + np) + " beams and contact pairs exceed the 2^31 the force sums index");
@@ -400,7 +399,7 @@ void World::layout_sums() {
   sum_order_.reserve(2 * (nb + np));
   sum_start_.assign(n_ + 1, 0);
   auto append = [&](const Pushes& p, std::size_t g) {
-    if (!p.has(g)) return;
+    if (!p.laid_out()) return;
     const auto base = static_cast<std::uint32_t>(p.push - push_store_.data());
     for (std::uint32_t e = p.j_start[g]; e < p.j_start[g + 1]; ++e) sum_order_.push_back(2 * (base + p.j_slot[e]) + 1);
     for (std::uint32_t e = p.i_start[g]; e < p.i_start[g + 1]; ++e) sum_order_.push_back(2 * (base + e));
@@ -669,7 +668,6 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
       const std::size_t s = lanes.pair[l];
       const double status = lanes.status[l];
       if (status >= NeighbourLanes::kHandBack) {  // rare: decided by the scalar rules
-        pair_push_.push[s] = Push{0.0, 0.0, {0.0, 0.0}};
         const Pair& pr = pairs_[s];
         const std::uint32_t i = pr.i, j = pr.j;
         if (status == NeighbourLanes::kGeneric) {
@@ -697,13 +695,14 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
   for (std::size_t s = s0; s < s1; ++s) {
     const Pair& pr = pairs_[s];
     const std::uint32_t i = pr.i, j = pr.j;
+    // No force unless a contact is found below (a lane's result overwrites this in flush).
+    pair_push_.push[s] = Push{0.0, 0.0, {0.0, 0.0}};
     if (pr.cert.i0 >= 0) {
       // Tessellation neighbours near their rest shapes: the O(1) test and overlap.
       const double dphi = pos_[3 * i + 2] - pos_[3 * j + 2];
       if (avx2_) {
         // The pair takes the next lane, which is kept unless the pair is apart under its
-        // certificate (no force: zero pushes). No branch on that, half the pairs either way.
-        pair_push_.push[s] = Push{0.0, 0.0, {0.0, 0.0}};
+        // certificate (no force). No branch on that, half the pairs either way.
         lanes.put(polygon(i), polygon(j), pr.chain, pr.cert, dphi, {pos_[3 * i], pos_[3 * i + 1]},
                   {pos_[3 * j], pos_[3 * j + 1]}, {vel_[3 * i], vel_[3 * i + 1]}, vel_[3 * i + 2],
                   {vel_[3 * j], vel_[3 * j + 1]}, vel_[3 * j + 2], pr.damp_scale, static_cast<std::uint32_t>(s));
@@ -711,8 +710,6 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
         if (lanes.n == NeighbourLanes::W) flush();
         continue;
       }
-      // No force unless a contact is found below (here and for the other pairs).
-      pair_push_.push[s] = Push{0.0, 0.0, {0.0, 0.0}};
       geometry::Overlap o;
       const auto res = geometry::neighbour_overlap(polygon(i), polygon(j), {pos_[3 * i], pos_[3 * i + 1]},
                                                    {pos_[3 * j], pos_[3 * j + 1]}, dphi, pr.cert, min_area_, o);
@@ -722,7 +719,6 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
         continue;
       }
     } else {
-      pair_push_.push[s] = Push{0.0, 0.0, {0.0, 0.0}};
       const double* bxi = box_.data() + 4 * i;
       const double* bxj = box_.data() + 4 * j;
       if (bxi[0] > bxj[2] || bxj[0] > bxi[2] || bxi[1] > bxj[3] || bxj[1] > bxi[3]) continue;
@@ -743,9 +739,9 @@ void World::sum_grain(std::size_t g) {
 std::uint32_t World::first_partner(std::size_t g) const {
   // Items are sorted by (i, j) and j_slot by (j, i): the first item with j = g has the smallest i.
   std::uint32_t lo = static_cast<std::uint32_t>(g);
-  if (!slot_.empty() && beam_push_.j_start[g] < beam_push_.j_start[g + 1])
+  if (beam_push_.laid_out() && beam_push_.j_start[g] < beam_push_.j_start[g + 1])
     lo = std::min(lo, slot_[beam_push_.j_slot[beam_push_.j_start[g]]].i);
-  if (!pairs_.empty() && pair_push_.j_start[g] < pair_push_.j_start[g + 1])
+  if (pair_push_.laid_out() && pair_push_.j_start[g] < pair_push_.j_start[g + 1])
     lo = std::min(lo, pairs_[pair_push_.j_slot[pair_push_.j_start[g]]].i);
   return lo;
 }

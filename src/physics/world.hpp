@@ -212,10 +212,10 @@ class World {
   /// is −f exactly, so the sums are those of separate pushes on i and on j.
   struct Pushes {
     Push* push = nullptr;
-    std::size_t m = 0;
     std::vector<std::uint32_t> j_slot, i_start, j_start;
     template <class Ends> void layout(std::size_t n_grains, std::size_t m, Ends ends);
-    [[nodiscard]] bool has(std::size_t g) const { return !i_start.empty() && g + 1 < i_start.size(); }
+    [[nodiscard]] std::size_t items() const { return j_slot.size(); }
+    [[nodiscard]] bool laid_out() const { return !i_start.empty(); }  // not before the first layout
   };
   void layout_sums();
   std::vector<Push> push_store_;

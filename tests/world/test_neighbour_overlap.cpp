@@ -275,8 +275,9 @@ TEST(NeighbourOverlap, AvxContactKernelsAgreeWithTheScalarPath) {
       c.res = geometry::neighbour_overlap(c.Pi, c.Pj, c.bi.R, c.bj.R, phi_i - phi_j, cert, kMinArea, c.ref);
       const auto chain = geometry::chain_index(cert, c.Pi.size(), c.Pj.size());
       c.skipped = physics::separated_under_certificate(c.Pi, c.Pj, chain, cert, phi_i - phi_j);
-      const bool full = lanes.add(c.Pi, c.Pj, chain, cert, phi_i - phi_j, c.bi.R, c.bj.R, c.bi.v, c.bi.omega, c.bj.v,
-                                  c.bj.omega, c.damp, static_cast<std::uint32_t>(batch.size()));
+      lanes.put(c.Pi, c.Pj, chain, cert, phi_i - phi_j, c.bi.R, c.bj.R, c.bi.v, c.bi.omega, c.bj.v, c.bj.omega, c.damp,
+                static_cast<std::uint32_t>(batch.size()));
+      const bool full = ++lanes.n == physics::NeighbourLanes::W;
       batch.push_back(std::move(c));
       // Batches of every length up to full, so that the padding lanes are exercised.
       if (full || batch.size() == static_cast<std::size_t>(5 + trial % 7)) check_batch();
