@@ -43,13 +43,30 @@ struct NeighbourLanes {
   std::uint32_t pair[W];
   std::size_t n = 0;
 
-  /// Writes pair `id` of certified neighbours to lane n (n += 1 keeps it; the lanes are full at
-  /// n == W): their chains `c` (geometry::chain_index), the certificate and the relative
-  /// rotation, the bodies' centres R, velocities v and angular velocities w, the damping scale.
-  void put(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const geometry::ChainIndex& c,
-           const geometry::SharedEdgeCert& cert, double delta_phi, const Vec2& Ri, const Vec2& Rj, const Vec2& vi,
-           double w_i, const Vec2& vj, double w_j, double damp_scale, std::uint32_t id);
+  /// Writes pair `id` of certified neighbours to lane n: the chains `c` (geometry::chain_index) of
+  /// their polygons Pi, Pj (world vertices), the certificate, the poses x = (X, Y, φ) and velocities
+  /// v = (vx, vy, ω) of i and j, the damping scale. The lane is kept (n += 1; the lanes are full at
+  /// n == W) unless separated_under_certificate holds, decided from the coordinates just copied;
+  /// returns whether it was kept. No branch on that: about half the pairs go either way.
+  bool put(const Vec2* Pi, const Vec2* Pj, geometry::ChainIndex c, const geometry::SharedEdgeCert& cert,
+           const double* xi, const double* xj, const double* vi, const double* vj, double damp_scale,
+           std::uint32_t id);
 };
+
+/// separated_under_certificate on the four shared-edge vertices a1, a2 (of P_i) and b1, b2 (of P_j).
+inline bool separated_shared_edges(const Vec2& A1, const Vec2& A2, const Vec2& B1, const Vec2& B2,
+                                   const geometry::SharedEdgeCert& cert, double delta_phi) {
+  const double ox = A1.x(), oy = A1.y();
+  const double a1x = ox - ox, a1y = oy - oy;
+  const double a2x = A2.x() - ox, a2y = A2.y() - oy;
+  const double b1x = B1.x() - ox, b1y = B1.y() - oy;
+  const double b2x = B2.x() - ox, b2y = B2.y() - oy;
+  const double fx = b2x - b1x, fy = b2y - b1y;
+  const double d11 = fx * (a1y - b1y) - fy * (a1x - b1x);  // side(b1, f, a1)
+  const double d12 = fx * (a2y - b1y) - fy * (a2x - b1x);  // side(b1, f, a2)
+  // & rather than &&: all four tests, and no branch.
+  return (d11 <= 0.0) & (d12 <= 0.0) & (std::abs(delta_phi) <= cert.kappa) & (d11 < cert.margin_i);
+}
 
 /// True when the kernel would give this pair status kNone because P_j's shared-edge line
 /// separates the two cells (both ends of P_i's shared edge on its closed outer side) and the
@@ -59,44 +76,48 @@ struct NeighbourLanes {
 inline bool separated_under_certificate(std::span<const Vec2> Pi, std::span<const Vec2> Pj,
                                         const geometry::ChainIndex& c, const geometry::SharedEdgeCert& cert,
                                         double delta_phi) {
-  const double ox = Pi[c.a[1]].x(), oy = Pi[c.a[1]].y();
-  const double a1x = ox - ox, a1y = oy - oy;
-  const double a2x = Pi[c.a[2]].x() - ox, a2y = Pi[c.a[2]].y() - oy;
-  const double b1x = Pj[c.b[1]].x() - ox, b1y = Pj[c.b[1]].y() - oy;
-  const double b2x = Pj[c.b[2]].x() - ox, b2y = Pj[c.b[2]].y() - oy;
-  const double fx = b2x - b1x, fy = b2y - b1y;
-  const double d11 = fx * (a1y - b1y) - fy * (a1x - b1x);  // side(b1, f, a1)
-  const double d12 = fx * (a2y - b1y) - fy * (a2x - b1x);  // side(b1, f, a2)
-  // & rather than &&: all four tests, and no branch.
-  return (d11 <= 0.0) & (d12 <= 0.0) & (std::abs(delta_phi) <= cert.kappa) & (d11 < cert.margin_i);
+  return separated_shared_edges(Pi[c.a[1]], Pi[c.a[2]], Pj[c.b[1]], Pj[c.b[2]], cert, delta_phi);
 }
 
-inline void NeighbourLanes::put(std::span<const Vec2> Pi, std::span<const Vec2> Pj, const geometry::ChainIndex& c,
-                         const geometry::SharedEdgeCert& cert, double delta_phi, const Vec2& Ri, const Vec2& Rj,
-                         const Vec2& vi, double w_i, const Vec2& vj, double w_j, double damp_scale, std::uint32_t id) {
+inline bool NeighbourLanes::put(const Vec2* Pi, const Vec2* Pj, geometry::ChainIndex c,
+                                const geometry::SharedEdgeCert& cert, const double* xi, const double* xj,
+                                const double* vi, const double* vj, double damp_scale, std::uint32_t id) {
   const std::size_t l = n;
+  // Everything is read into locals before the first store: a store into the lanes could alias
+  // every double read here, so a read after it would be redone.
+  Vec2 a[4], b[4];
   for (std::size_t k = 0; k < 4; ++k) {
-    ax[k][l] = Pi[c.a[k]].x();
-    ay[k][l] = Pi[c.a[k]].y();
-    bx[k][l] = Pj[c.b[k]].x();
-    by[k][l] = Pj[c.b[k]].y();
+    a[k] = Pi[c.a[k]];
+    b[k] = Pj[c.b[k]];
   }
-  rix[l] = Ri.x();
-  riy[l] = Ri.y();
-  rjx[l] = Rj.x();
-  rjy[l] = Rj.y();
-  vix[l] = vi.x();
-  viy[l] = vi.y();
-  wi[l] = w_i;
-  vjx[l] = vj.x();
-  vjy[l] = vj.y();
-  wj[l] = w_j;
+  const double Xi = xi[0], Yi = xi[1], Xj = xj[0], Yj = xj[1], delta_phi = xi[2] - xj[2];
+  const double vxi = vi[0], vyi = vi[1], wi_ = vi[2], vxj = vj[0], vyj = vj[1], wj_ = vj[2];
+  const double kap = cert.kappa, mi = cert.margin_i, mj = cert.margin_j;
+  const bool keep = !separated_shared_edges(a[1], a[2], b[1], b[2], cert, delta_phi);
+  for (std::size_t k = 0; k < 4; ++k) {
+    ax[k][l] = a[k].x();
+    ay[k][l] = a[k].y();
+    bx[k][l] = b[k].x();
+    by[k][l] = b[k].y();
+  }
+  rix[l] = Xi;
+  riy[l] = Yi;
+  rjx[l] = Xj;
+  rjy[l] = Yj;
+  vix[l] = vxi;
+  viy[l] = vyi;
+  wi[l] = wi_;
+  vjx[l] = vxj;
+  vjy[l] = vyj;
+  wj[l] = wj_;
   damp[l] = damp_scale;
-  kappa[l] = cert.kappa;
-  margin_i[l] = cert.margin_i;
-  margin_j[l] = cert.margin_j;
+  kappa[l] = kap;
+  margin_i[l] = mi;
+  margin_j[l] = mj;
   dphi[l] = delta_phi;
   pair[l] = id;
+  n += keep;
+  return keep;
 }
 
 /// Lanes 0 … L.n - 1 (the lanes past n up to a multiple of the width are zeroed and ignored).

@@ -702,11 +702,10 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
       const double dphi = pos_[3 * i + 2] - pos_[3 * j + 2];
       if (avx2_) {
         // The pair takes the next lane, which is kept unless the pair is apart under its
-        // certificate (no force). No branch on that, half the pairs either way.
-        lanes.put(polygon(i), polygon(j), pr.chain, pr.cert, dphi, {pos_[3 * i], pos_[3 * i + 1]},
-                  {pos_[3 * j], pos_[3 * j + 1]}, {vel_[3 * i], vel_[3 * i + 1]}, vel_[3 * i + 2],
-                  {vel_[3 * j], vel_[3 * j + 1]}, vel_[3 * j + 2], pr.damp_scale, static_cast<std::uint32_t>(s));
-        lanes.n += !separated_under_certificate(polygon(i), polygon(j), pr.chain, pr.cert, dphi);
+        // certificate (no force).
+        lanes.put(verts_.data() + first_vertex_[i], verts_.data() + first_vertex_[j], pr.chain, pr.cert,
+                  pos_.data() + 3 * i, pos_.data() + 3 * j, vel_.data() + 3 * i, vel_.data() + 3 * j, pr.damp_scale,
+                  static_cast<std::uint32_t>(s));
         if (lanes.n == NeighbourLanes::W) flush();
         continue;
       }

@@ -275,9 +275,15 @@ TEST(NeighbourOverlap, AvxContactKernelsAgreeWithTheScalarPath) {
       c.res = geometry::neighbour_overlap(c.Pi, c.Pj, c.bi.R, c.bj.R, phi_i - phi_j, cert, kMinArea, c.ref);
       const auto chain = geometry::chain_index(cert, c.Pi.size(), c.Pj.size());
       c.skipped = physics::separated_under_certificate(c.Pi, c.Pj, chain, cert, phi_i - phi_j);
-      lanes.put(c.Pi, c.Pj, chain, cert, phi_i - phi_j, c.bi.R, c.bj.R, c.bi.v, c.bi.omega, c.bj.v, c.bj.omega, c.damp,
-                static_cast<std::uint32_t>(batch.size()));
-      const bool full = ++lanes.n == physics::NeighbourLanes::W;
+      const double xi[3] = {c.bi.R.x(), c.bi.R.y(), phi_i}, xj[3] = {c.bj.R.x(), c.bj.R.y(), phi_j};
+      const double vi[3] = {c.bi.v.x(), c.bi.v.y(), c.bi.omega}, vj[3] = {c.bj.v.x(), c.bj.v.y(), c.bj.omega};
+      const bool kept = lanes.put(c.Pi.data(), c.Pj.data(), chain, cert, xi, xj, vi, vj, c.damp,
+                                  static_cast<std::uint32_t>(batch.size()));
+      // put keeps the lane exactly when the World's skip test does not skip the pair; here every
+      // lane is kept, so that the kernel's result on the skipped ones is checked below.
+      EXPECT_EQ(kept, !c.skipped);
+      lanes.n += !kept;
+      const bool full = lanes.n == physics::NeighbourLanes::W;
       batch.push_back(std::move(c));
       // Batches of every length up to full, so that the padding lanes are exercised.
       if (full || batch.size() == static_cast<std::size_t>(5 + trial % 7)) check_batch();
