@@ -699,16 +699,15 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
     pair_push_.push[s] = Push{0.0, 0.0, {0.0, 0.0}};
     if (pr.cert.i0 >= 0) {
       // Tessellation neighbours near their rest shapes: the O(1) test and overlap.
-      const double dphi = pos_[3 * i + 2] - pos_[3 * j + 2];
       if (avx2_) {
         // The pair takes the next lane, which is kept unless the pair is apart under its
-        // certificate (no force).
-        lanes.put(verts_.data() + first_vertex_[i], verts_.data() + first_vertex_[j], pr.chain, pr.cert,
-                  pos_.data() + 3 * i, pos_.data() + 3 * j, vel_.data() + 3 * i, vel_.data() + 3 * j, pr.damp_scale,
-                  static_cast<std::uint32_t>(s));
+        // certificate (no force); put forms φ_i - φ_j itself.
+        lanes.put(polygon(i).data(), polygon(j).data(), pr.chain, pr.cert, pos_.data() + 3 * i, pos_.data() + 3 * j,
+                  vel_.data() + 3 * i, vel_.data() + 3 * j, pr.damp_scale, static_cast<std::uint32_t>(s));
         if (lanes.n == NeighbourLanes::W) flush();
         continue;
       }
+      const double dphi = pos_[3 * i + 2] - pos_[3 * j + 2];
       geometry::Overlap o;
       const auto res = geometry::neighbour_overlap(polygon(i), polygon(j), {pos_[3 * i], pos_[3 * i + 1]},
                                                    {pos_[3 * j], pos_[3 * j + 1]}, dphi, pr.cert, min_area_, o);
