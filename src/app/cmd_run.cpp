@@ -17,6 +17,7 @@
 #include "io/vtk_paraview.hpp"
 #include "io/vtk_series.hpp"
 #include "model/build.hpp"
+#include "physics/quasi_static.hpp"
 #include "physics/world.hpp"
 #include "render/frame_renderer.hpp"
 #include "render/movie_writer.hpp"
@@ -92,6 +93,24 @@ int cmd_run(const CommonOptions& opt) {
   const scene::SceneDef def = scene::load_scene(opt.scene, opt.set);
   const model::Specimen sp = model::build_specimen(def);
   physics::World world(sp, def);  // refuses an unstable Δt before any output exists
+  const bool quasi_static = def.plates.driving == "quasi_static";
+  double first_break = 0.0;
+  if (!quasi_static && def.plates.start == "first_break") {
+    // Skip the quiet loading: start at the equilibrium just below the first break, the grains
+    // moving with the quasi-static velocity field (found on a quasi-static copy of the world).
+    scene::SceneDef qdef = def;
+    qdef.plates.driving = "quasi_static";
+    physics::World probe(sp, qdef);
+    const auto st = physics::QuasiStaticDriver::first_break_state(probe, qdef, def.plates.start_fraction);
+    world.set_positions(st.positions);
+    world.hold_plate(st.deflection);
+    world.static_residual();
+    world.book_load_advance(0.0, 0.0, st.deflection, world.force_sample().f_elastic, 0.0);
+    world.start_moving(st.deflection, st.velocities);
+    first_break = st.first_break;
+  }
+  std::unique_ptr<physics::QuasiStaticDriver> driver;
+  if (quasi_static) driver = std::make_unique<physics::QuasiStaticDriver>(world, def);
   io::OutputDir out(opt.out);
   io::write_text_atomic(out.path() / "scene.toml", scene::to_toml(def));
   if (!opt.quiet)
@@ -104,6 +123,11 @@ int cmd_run(const CommonOptions& opt) {
   }
 
   const double horizon = expected_duration(sp, def, world.dt());
+  // Quasi-static driving: VTU snapshots and frames at the equilibria (before and after each
+  // avalanche, about 2 per weak-line beam) and every K integrated steps, spread the same way.
+  const auto qs_spread = [&](std::int64_t frames) {
+    return static_cast<std::uint64_t>(std::max<std::int64_t>(1, static_cast<std::int64_t>(2 * sp.breakable.size()) / std::max<std::int64_t>(frames, 1)));
+  };
   std::unique_ptr<io::VtuSeries> vtu;
   std::uint64_t vtu_every = 0;
   if (def.output.vtu_every > 0 || def.output.vtu_frames > 0) {
@@ -133,6 +157,7 @@ int cmd_run(const CommonOptions& opt) {
   if (frames) frames->add(world.snapshot(force));
   const double t_limit = horizon;
   std::size_t seen_breaks = 0;
+  std::uint64_t equilibria = 0, calls = 0;
 
   double vtu_s = 0.0, render_s = 0.0;
   using Clock = std::chrono::steady_clock;
@@ -142,18 +167,27 @@ int cmd_run(const CommonOptions& opt) {
     acc += std::chrono::duration<double>(Clock::now() - t0).count();
   };
   while (!world.finished()) {
-    world.step();
+    // One integrated step, or (quasi-static driving) one equilibrium: a relaxation after an
+    // avalanche or a load advance to the next break, sampled as a whole.
+    const bool eq = driver && driver->advance() == physics::QuasiStaticDriver::Did::equilibrium;
+    if (!driver) world.step();
     const std::uint64_t s = world.step_count();
     const bool last = world.finished();
-    if (s % force_every == 0 || last) force.push_back(world.force_sample());
-    if (s % energy_every == 0 || last) energy.push_back(world.energy());
-    if (vtu && (s % vtu_every == 0 || last)) timed(vtu_s, [&] { vtu->write(world.snapshot(force)); });
+    ++calls;
+    equilibria += eq;
+    const bool eq_sample = eq && equilibria % qs_spread(def.output.vtu_frames) == 0;
+    const bool step_sample = !eq && (!driver || driver->in_avalanche() || last);
+    if ((step_sample && s % force_every == 0) || eq || last) force.push_back(world.force_sample());
+    if ((step_sample && s % energy_every == 0) || eq || last) energy.push_back(world.energy());
+    if (vtu && ((step_sample && s % vtu_every == 0) || (driver && eq_sample) || last))
+      timed(vtu_s, [&] { vtu->write(world.snapshot(force)); });
     const bool broke = world.events().size() > seen_breaks;
     seen_breaks = world.events().size();
-    if (frames && (s % frame_every == 0 || last || (broke && def.render.on_breaks)))
+    if (frames && ((step_sample && s % frame_every == 0) || last || (broke && def.render.on_breaks) ||
+                   (driver && eq && equilibria % qs_spread(def.render.frames) == 0)))
       timed(render_s, [&] { frames->add(world.snapshot(force)); });
-    if ((s & 255) == 0) {
-      const double frac_t = std::min(1.0, world.time() / t_limit);
+    if ((driver ? (calls & 255) == 0 || eq : (s & 255) == 0)) {
+      const double frac_t = driver ? 0.0 : std::min(1.0, world.time() / t_limit);
       const double frac_b = static_cast<double>(world.broken_count()) / static_cast<double>(std::max<std::size_t>(1, world.breakable_count()));
       const double rate = static_cast<double>(s) * static_cast<double>(sp.grains.size()) / std::max(progress.elapsed(), 1e-9);
       progress.update(std::max(frac_t, frac_b), 1.0,
@@ -184,6 +218,21 @@ int cmd_run(const CommonOptions& opt) {
   j["t_tot"] = world.events().empty() ? 0.0 : world.events().back().t;
   j["broken"] = world.broken_count();
   j["multi_break_steps"] = world.multi_break_steps();
+  j["driving"] = def.plates.driving;
+  if (driver) {
+    const auto& q = driver->stats();
+    const auto& st = world.static_stats();
+    j["quasi_static"] = {{"load_advances", q.load_advances}, {"advance_solves", q.advance_solves},
+                         {"avalanches", q.avalanches}, {"restarts", q.restarts}, {"retries", q.retries}, {"tails_cut", q.tails_cut},
+                         {"dynamic_steps", q.dynamic_steps}, {"max_residual", q.max_residual},
+                         {"solves", st.solves}, {"newton_iterations", st.iterations},
+                         {"factorizations", st.factorizations}, {"line_search_cuts", st.line_search_cuts}, {"stalled", st.stalled},
+                         {"relaxation_dissipated", st.relaxation_dissipated}, {"max_pin_reaction", st.max_pin_reaction},
+                         {"seconds", {{"dynamics", q.dynamic_seconds}, {"load_advances", q.load_seconds},
+                                      {"relaxations", q.relax_seconds}, {"assemble", st.assemble_seconds},
+                                      {"factorize", st.factor_seconds}}}};
+  }
+  if (first_break > 0.0) j["start"] = {{"first_break_deflection", first_break}, {"start_deflection", def.plates.start_fraction * first_break}};
   if (force.size() > 2) {
     const auto peak = analysis::force_peak(force, static_cast<std::size_t>(def.analysis.smooth_window));
     j["peak_force"] = peak.force;

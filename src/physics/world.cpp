@@ -244,9 +244,10 @@ World::World(const model::Specimen& sp, const scene::SceneDef& def) : sp_(sp), d
   phases_.push_back({"correct", &World::phase_correct});
   if (fx.breaking && fx.beams) phases_.push_back({"breaking", &World::phase_breaking});
   update_tip();
+  if (def.effects.plates) pin_dof_ = pinned_dof();
 }
 
-World::~World() = default;
+
 
 std::vector<std::string> World::phase_names() const {
   std::vector<std::string> names;
@@ -446,10 +447,18 @@ void World::phase_predict() {
 }
 
 void World::phase_move_plates() {
-  // The top plate moves down at v0; the supports are fixed. Evaluated at t + Δt.
+  // The top plate moves down at v0; the supports are fixed. Evaluated at t + Δt. Held where it
+  // is under the quasi-static driving (hold_plate); from a start point after start_moving.
   const double t = t_ + ts_.dt;
-  plate_disp_ = plate_displacement(def_.plates, t);
-  plate_speed_ = plate_velocity(def_.plates, t);
+  if (plate_held_) {
+    plate_speed_ = 0.0;
+  } else if (moving_from_origin_) {
+    plate_disp_ = move_origin_d_ + def_.plates.speed * (t - move_origin_t_);
+    plate_speed_ = def_.plates.speed;
+  } else {
+    plate_disp_ = plate_displacement(def_.plates, t);
+    plate_speed_ = plate_velocity(def_.plates, t);
+  }
   for (std::size_t p = 0; p < plates_.size(); ++p) {
     model::Plate moved = plates_[p];
     if (moved.moving) moved.centre.y() -= plate_disp_;

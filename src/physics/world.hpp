@@ -75,6 +75,30 @@ double plate_velocity(const scene::PlatesDef& p, double t);
 /// t < T_r, then v0 (t − T_r/2).
 double plate_displacement(const scene::PlatesDef& p, double t);
 
+/// Outcome of one equilibrium solve (World::solve_equilibrium).
+struct StaticReport {
+  bool converged = false;
+  int iterations = 0;         ///< Newton iterations taken
+  double residual = 0.0;      ///< largest |F|, |M|/l_p on a grain at the end [E_b t l_p]
+  double seconds = 0.0;       ///< wall time of the solve
+  bool stalled = false;       ///< accepted below quasi_static.stall_tol after the Newton step stopped descending
+  std::string message;        ///< why it did not converge (empty when it did)
+};
+
+/// The largest failure index over the intact weak-line beams, and the rank that has it.
+struct FailureMax {
+  double value = 0.0;
+  std::size_t rank = 0;  ///< breakable_count() when no weak-line beam is intact
+};
+
+/// Cost and counters of the equilibrium solver (summary.json "quasi_static").
+struct StaticStats {
+  std::uint64_t solves = 0, iterations = 0, factorizations = 0, line_search_cuts = 0, stalled = 0;
+  double seconds = 0.0, assemble_seconds = 0.0, factor_seconds = 0.0;
+  double relaxation_dissipated = 0.0;  ///< energy removed by relaxing ringing states [E_b t l_p²]
+  double max_pin_reaction = 0.0;       ///< largest |horizontal force| on the pinned grain at a solve [E_b t l_p]
+};
+
 class World {
  public:
   /// Throws scene::SceneError when integrator.dt exceeds the stability limit and
@@ -114,6 +138,53 @@ class World {
   [[nodiscard]] std::vector<std::string> phase_names() const;
   /// Crack tip: lowest intact weak-line rank (breakable_count() when all are broken).
   [[nodiscard]] std::size_t tip_rank() const { return tip_rank_; }
+
+  // ---- statics: equilibrium and the quasi-static driving (world_statics.cpp) ------------
+  /// Newton's method on the elastic forces (beams, overlap contacts, plates; velocity-dependent
+  /// forces vanish at rest) from the current positions, with velocities set to zero first (the
+  /// kinetic energy is booked as relaxation dissipation). The plate is held where it is. Ends
+  /// with the integrator's history reset to this state at rest. relaxation = true books the
+  /// energy the solver removes (kinetic energy, work of the net force) as dissipated; false
+  /// leaves the energy account alone (a load advance, booked by book_load_advance).
+  StaticReport solve_equilibrium(bool relaxation = true);
+  /// The elastic forces at the current positions with the grains at rest, into the force
+  /// array; returns their largest component (|F|, |M|/l_p) over the free grains [E_b t l_p].
+  double static_residual();
+  /// Hold the top plate at displacement d from now on (steps do not move it).
+  void hold_plate(double d);
+  /// Plate work of a quasi-static load advance δ0 → δ1 between two equilibria with forces F0 and
+  /// F1: ½ (F0 + F1)(δ1 - δ0); booked as contact energy less the change of the beams' energy
+  /// (no dissipation between breaks in the v0 → 0 limit).
+  void book_load_advance(double d0, double f0, double d1, double f1, double u_beam0);
+  /// Advance the clock by dt without integrating (loading time δ/v0 of the quasi-static driver).
+  void advance_clock(double dt) { t_ += dt; }
+  /// Start a dynamic run from here: the plate at d, moving at v0 from now on, grains at the
+  /// given velocities (flat, 3 per grain); the clock is set to d/v0.
+  void start_moving(double d, const std::vector<double>& vel);
+  [[nodiscard]] bool plate_held() const { return plate_held_; }
+  /// Largest failure index over the intact weak-line beams at the current positions.
+  [[nodiscard]] FailureMax max_failure() const;
+  /// The linear response dq/dδ of the equilibrium at the current state to the plate
+  /// displacement: K dq = ∂F/∂δ with the tangent stiffness K (finite differences of the force
+  /// laws). The state must be an equilibrium.
+  std::vector<double> load_response();
+  /// Smallest s > 0 at which some intact weak-line beam reaches failure index 1 when the
+  /// positions move along q + s dq (beam kinematics exact, s found by bisection; the failure
+  /// index is convex along the path); +inf when none does within s_max.
+  [[nodiscard]] double predict_break(const std::vector<double>& dq, double s_max) const;
+  /// Largest change of an intact weak-line beam's failure index when the positions move by dq.
+  [[nodiscard]] double failure_change(const std::vector<double>& dq) const;
+  /// Overwrite the positions (3 per grain), velocities zero (warm starts of the solver).
+  void set_positions(const std::vector<double>& q);
+  [[nodiscard]] const StaticStats& static_stats() const { return static_stats_; }
+  /// Beam elastic energy at the current positions.
+  [[nodiscard]] double beam_energy() const;
+
+  /// Stop the run here with this reason; error = true marks it failed (like an unstable run).
+  void stop(const std::string& reason, bool error) {
+    stop_reason_ = reason;
+    unstable_ = unstable_ || error;
+  }
 
   /// For tests: set the state of grain g (position, angle, velocity, angular velocity).
   void set_grain_state(std::size_t g, const Vec2& x, double phi, const Vec2& v, double omega);
@@ -156,6 +227,24 @@ class World {
   [[nodiscard]] std::span<const Vec2> polygon(std::uint32_t g) const {
     return {verts_.data() + first_vertex_[g], n_vertices_[g]};
   }
+
+  // statics (world_statics.cpp)
+  struct Tangent;  // sparse tangent stiffness and its factorization
+  struct TangentDeleter {
+    void operator()(Tangent* t) const;
+  };
+  std::unique_ptr<Tangent, TangentDeleter> tangent_;
+  void assemble_tangent();
+  void pose_vertices(std::uint32_t g, const double* q, std::vector<Vec2>& out) const;
+  StaticStats static_stats_;
+  [[nodiscard]] std::size_t pinned_dof() const;
+  std::size_t pin_dof_ = static_cast<std::size_t>(-1);  // statics: x of one grain held (pinned_dof)
+  double pin_reaction_ = 0.0;
+  /// Degrees of freedom the statics solve for: not held by fix_grain, not the pinned x.
+  [[nodiscard]] bool free_dof(std::size_t k) const { return inv_mass_[k] > 0.0 && k != pin_dof_; }
+  bool plate_held_ = false;
+  double move_origin_t_ = 0.0, move_origin_d_ = 0.0;  // start_moving: disp = d0 + v0 (t - t0)
+  bool moving_from_origin_ = false;
 
   const model::Specimen& sp_;
   scene::SceneDef def_;

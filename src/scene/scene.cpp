@@ -90,6 +90,9 @@ const std::vector<KeySpec>& key_specs() {
       spec("plates", &S::plates, "speed", &PlatesDef::speed, "l_p/τ", "speed v0 of the loading plate", above(0)),
       spec("plates", &S::plates, "ramp_time", &PlatesDef::ramp_time, "τ", "the plate speed rises smoothly, v0 (1 − cos(π t/T_r))/2, over this time; 0 = at once", at_least(0)),
       spec("plates", &S::plates, "friction", &PlatesDef::friction, "-", "Coulomb coefficient between plates and grains", at_least(0)),
+      spec("plates", &S::plates, "driving", &PlatesDef::driving, "-", "speed: the top plate moves at v0, every step integrated; quasi_static: the v0 → 0 limit (equilibrium between avalanches, the plate advanced straight to the next break, avalanches integrated with the plate held; docs/model.md #27)", {}, {"speed", "quasi_static"}),
+      spec("plates", &S::plates, "start", &PlatesDef::start, "-", "driving = speed: start from the unloaded bar (rest) or from the equilibrium at start_fraction × the first break's displacement, grains moving at v0 dq/dδ (first_break)", {}, {"rest", "first_break"}),
+      spec("plates", &S::plates, "start_fraction", &PlatesDef::start_fraction, "-", "start = first_break: the starting displacement as a fraction of the first break's", {0.0, 1.0, true}),
       // [contact]
       spec("contact", &S::contact, "damping", &ContactDef::damping, "-", "normal damping γ_n in F_d = -γ_n sqrt(m_eff E t) v_n", at_least(0)),
       spec("contact", &S::contact, "friction", &ContactDef::friction, "-", "Coulomb coefficient μ between grains", at_least(0)),
@@ -134,6 +137,18 @@ const std::vector<KeySpec>& key_specs() {
       spec("render", &S::render, "fps", &RenderDef::fps, "1/s", "movie frame rate", between(1, 120)),
       spec("render", &S::render, "crf", &RenderDef::crf, "-", "x264 constant rate factor (lower = better)", between(0, 51)),
       spec("render", &S::render, "draw_cracks", &RenderDef::draw_cracks, "-", "draw the crack along the shared edges of broken beams"),
+      // [quasi_static]
+      spec("quasi_static", &S::quasi_static, "force_tol", &QuasiStaticDef::force_tol, "E_b t l_p", "equilibrium tolerance: largest force (and torque / l_p) on any grain", between(1e-15, 1e-3)),
+      spec("quasi_static", &S::quasi_static, "stall_tol", &QuasiStaticDef::stall_tol, "E_b t l_p", "a solve whose Newton step no longer lowers the residual (the overlap force's normal jumps where a contact's crossing topology changes) is accepted when its residual is below this; counted as stalled in summary.json", between(1e-15, 1e-3)),
+      spec("quasi_static", &S::quasi_static, "max_newton", &QuasiStaticDef::max_newton, "-", "Newton iterations per equilibrium solve before the run stops with an error", between(1, 10000)),
+      spec("quasi_static", &S::quasi_static, "break_tol", &QuasiStaticDef::break_tol, "-", "the plate is advanced until the largest failure index is in [1, 1 + break_tol]", between(1e-10, 0.1)),
+      spec("quasi_static", &S::quasi_static, "max_bracket", &QuasiStaticDef::max_bracket, "-", "equilibrium solves per load advance before the run stops with an error", between(2, 10000)),
+      spec("quasi_static", &S::quasi_static, "quiet_time", &QuasiStaticDef::quiet_time, "τ", "an avalanche has died out after this long without a break and with kinetic energy ≤ kinetic_tol × beam energy", above(0)),
+      spec("quasi_static", &S::quasi_static, "kinetic_tol", &QuasiStaticDef::kinetic_tol, "-", "kinetic energy, as a fraction of the beams' elastic energy, below which a quiet avalanche has died out", at_least(0)),
+      spec("quasi_static", &S::quasi_static, "max_tail", &QuasiStaticDef::max_tail, "τ", "an avalanche has died out after this long without a break, whatever its kinetic energy (≥ quiet_time)", above(0)),
+      spec("quasi_static", &S::quasi_static, "max_step", &QuasiStaticDef::max_step, "l_p", "largest move of a grain in one Newton iteration (longer steps are scaled down)", above(0)),
+      spec("quasi_static", &S::quasi_static, "max_increment", &QuasiStaticDef::max_increment, "l_p", "largest plate advance from one equilibrium to the next solve; a solve that fails is retried from the last equilibrium with half the advance", above(0)),
+      spec("quasi_static", &S::quasi_static, "failed_force", &QuasiStaticDef::failed_force, "-", "the run ends (complete failure) when an avalanche dies out with the plate force, averaged over its quiet tail, below this fraction of the largest force so far: the pieces no longer carry the load and have no unique equilibrium", between(0, 1)),
       // [analysis]
       spec("analysis", &S::analysis, "t_corr_steps", &AnalysisDef::t_corr_steps, "Δt", "burst correlation time t_corr in time steps", above(0)),
       spec("analysis", &S::analysis, "t_corr", &AnalysisDef::t_corr, "τ", "burst correlation time in τ; > 0 replaces t_corr_steps × Δt", at_least(0)),
@@ -268,6 +283,12 @@ void validate(const SceneDef& d, const std::string& file) {
     throw fail("plates.load_offset", "expected the loading plate above the bar");
   if (d.render.width % 2 != 0) throw fail("render.width", "expected an even number of pixels (H.264)");
   if (d.render.height % 2 != 0) throw fail("render.height", "expected an even number of pixels (H.264)");
+  if (d.quasi_static.stall_tol < d.quasi_static.force_tol)
+    throw fail("quasi_static.stall_tol", "expected stall_tol ≥ force_tol");
+  if (d.quasi_static.max_tail < d.quasi_static.quiet_time)
+    throw fail("quasi_static.max_tail", "expected max_tail ≥ quiet_time");
+  if (d.plates.driving == "quasi_static" && d.plates.start != "rest")
+    throw fail("plates.start", "expected \"rest\" with driving = \"quasi_static\" (first_break is for the dynamic driving)");
   if (d.analysis.nucl_window_lo >= d.analysis.nucl_window_hi)
     throw fail("analysis.nucl_window_lo", "expected nucl_window_lo < nucl_window_hi");
 }

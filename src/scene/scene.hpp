@@ -61,6 +61,30 @@ struct PlatesDef {
   double speed = 3e-4;               ///< v0 of the top plate [l_p/τ]
   double ramp_time = 0.0;            ///< the top plate's speed rises as v0 (1 − cos(π t/T_r))/2 over T_r [τ]; 0 = at once
   double friction = 0.3;             ///< μ between plates and grains
+  /// "speed": the top plate moves at v0 and every step is integrated; "quasi_static": the
+  /// v0 → 0 limit, equilibrium between avalanches and the plate advanced straight to the next
+  /// break (docs/model.md #27).
+  std::string driving = "speed";
+  /// Dynamic driving only. "rest": start from the unloaded bar; "first_break": start from the
+  /// equilibrium at start_fraction × the displacement of the first break, with the grains moving
+  /// at the quasi-static velocity v0 dq/dδ (the quiet loading before it is not integrated).
+  std::string start = "rest";
+  double start_fraction = 0.9;       ///< of the first break's displacement, when start = "first_break"
+};
+
+/// The quasi-static driver and its equilibrium solver (docs/model.md #27, #28).
+struct QuasiStaticDef {
+  double force_tol = 1e-9;           ///< equilibrium: max |F|, |M|/l_p per grain ≤ this × E_b t l_p
+  double stall_tol = 1e-7;           ///< a Newton solve that stalls (no descent) is accepted below this residual [E_b t l_p]
+  std::int64_t max_newton = 60;      ///< Newton iterations per solve before it stops with an error
+  double break_tol = 1e-4;           ///< the next break is loaded to a failure index in [1, 1 + break_tol]
+  std::int64_t max_bracket = 60;     ///< equilibrium solves per load advance before it stops with an error
+  double quiet_time = 20.0;          ///< an avalanche has died out after this long without a break [τ] ...
+  double kinetic_tol = 1e-3;         ///< ... and with kinetic energy ≤ this × the beams' elastic energy
+  double max_tail = 200.0;           ///< ... or, whatever the kinetic energy, after this long without a break [τ]
+  double max_step = 0.05;            ///< largest move of a grain in one Newton iteration [l_p]
+  double max_increment = 0.1;        ///< largest plate advance between two equilibrium solves [l_p]
+  double failed_force = 0.02;        ///< the bar has failed when an avalanche ends with the mean plate force below this × the peak
 };
 
 struct ContactDef {
@@ -142,6 +166,7 @@ struct SceneDef {
   OutputDef output;
   RenderDef render;
   AnalysisDef analysis;
+  QuasiStaticDef quasi_static;
   std::string source;                ///< the file this came from (for messages)
 };
 

@@ -1,0 +1,223 @@
+#include "physics/quasi_static.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+namespace crackle::physics {
+namespace {
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::vector<double> lerp(const std::vector<double>& a, const std::vector<double>& b, double s) {
+  std::vector<double> q(a.size());
+  for (std::size_t k = 0; k < a.size(); ++k) q[k] = a[k] + s * (b[k] - a[k]);
+  return q;
+}
+}  // namespace
+
+QuasiStaticDriver::QuasiStaticDriver(World& world, const scene::SceneDef& def) : w_(world), def_(def) {}
+
+bool QuasiStaticDriver::fail(const std::string& what) {
+  w_.stop(fmt::format("{}: quasi-static driving at δ = {:.6g} l_p, t = {:.6g} τ, F = {:.4g} (peak {:.4g}), {} of {} weak-line "
+                      "beams broken: {}",
+                      def_.source, w_.deflection(), w_.time(), w_.force_sample().f_elastic, f_max_, w_.broken_count(),
+                      w_.breakable_count(), what),
+          true);
+  return false;
+}
+
+QuasiStaticDriver::Did QuasiStaticDriver::advance() {
+  if (w_.finished()) return Did::step;
+  switch (state_) {
+    case State::start: {
+      // The unloaded bar at its first equilibrium (at rest it is one: no beam is strained).
+      w_.hold_plate(w_.deflection());
+      const auto rep = w_.solve_equilibrium(false);
+      if (!rep.converged) fail("the unloaded bar: " + rep.message);
+      state_ = State::loading;
+      return Did::equilibrium;
+    }
+    case State::loading: {
+      const auto t0 = Clock::now();
+      load_to_next_break();
+      stats_.load_seconds += seconds_since(t0);
+      return Did::equilibrium;
+    }
+    case State::avalanche: break;
+  }
+  const auto t0 = Clock::now();
+  w_.step();
+  ++stats_.dynamic_steps;
+  stats_.dynamic_seconds += seconds_since(t0);
+  const double f_now = w_.force_sample().f_elastic;
+  f_max_ = std::max(f_max_, f_now);
+  tail_force_ += f_now;
+  ++tail_steps_;
+  if (w_.events().size() > seen_events_) {
+    seen_events_ = w_.events().size();
+    last_break_t_ = w_.time();
+    tail_force_ = 0.0;
+    tail_steps_ = 0;
+  }
+  if (w_.finished()) return Did::step;
+  const auto& qs = def_.quasi_static;
+  const double quiet = w_.time() - last_break_t_;
+  // Died out: no break for quiet_time and the kinetic energy below kinetic_tol × the beams'
+  // elastic energy (checked every 16 steps), or no break for max_tail whatever the kinetic energy.
+  if (quiet < qs.quiet_time || (w_.step_count() & 15) != 0) return Did::step;
+  const EnergyReport e = w_.energy();
+  const bool calm = e.kinetic <= qs.kinetic_tol * e.beam_elastic;
+  if (!calm && quiet < qs.max_tail) return Did::step;
+  stats_.tails_cut += !calm;
+  if (tail_steps_ > 0 && tail_force_ / static_cast<double>(tail_steps_) < def_.quasi_static.failed_force * f_max_) {
+    // The pieces no longer carry the load: complete failure (a mechanism has no unique
+    // equilibrium to relax to).
+    w_.stop(fmt::format("the bar failed: mean plate force {:.4g} < quasi_static.failed_force × peak {:.4g}",
+                        tail_force_ / static_cast<double>(tail_steps_), f_max_),
+            false);
+    return Did::equilibrium;
+  }
+  end_avalanche();
+  return Did::equilibrium;
+}
+
+void QuasiStaticDriver::end_avalanche() {
+  const auto t0 = Clock::now();
+  const auto rep = w_.solve_equilibrium(true);
+  stats_.relax_seconds += seconds_since(t0);
+  if (!rep.converged) {
+    fail("relaxing after the avalanche: " + rep.message);
+    return;
+  }
+  stats_.max_residual = std::max(stats_.max_residual, rep.residual);
+  if (w_.max_failure().value >= 1.0) {
+    // The relaxed state has a beam at or above its threshold: the avalanche goes on.
+    ++stats_.restarts;
+    last_break_t_ = w_.time();
+    tail_force_ = 0.0;
+    tail_steps_ = 0;
+    state_ = State::avalanche;
+    return;
+  }
+  state_ = State::loading;
+}
+
+bool QuasiStaticDriver::load_to_next_break() {
+  const auto& qs = def_.quasi_static;
+  const double target_hi = 1.0 + qs.break_tol;
+  struct Point {
+    double d = 0.0, g = 0.0, f = 0.0;
+    std::vector<double> q;
+  };
+  auto here = [&] { return Point{w_.deflection(), w_.max_failure().value, w_.force_sample().f_elastic, w_.positions()}; };
+  Point lo = here();
+  const double d_start = lo.d, f_start = lo.f, u_start = w_.beam_energy();
+  if (w_.breakable_count() == w_.broken_count()) return fail("no intact weak-line beam is left to load");
+  Point hi;
+  bool bracketed = false;
+  int side = 0;  // Illinois: which end was kept last (-1 lo, +1 hi)
+  double glo = 0.0, ghi = 0.0;
+  const double guard = def_.specimen.height;  // a plate deeper than the bar is tall: no break can be found
+  double cap = qs.max_increment;  // halved after a solve that fails
+  for (std::int64_t k = 0; k < qs.max_bracket; ++k) {
+    double d;
+    std::vector<double> guess;
+    if (!bracketed) {
+      // Predict from the linear response at lo (the world is at lo's equilibrium). Before the
+      // plate carries any load its contacts are only touching and the response is not yet
+      // defined: a first small step engages them.
+      const bool loaded = lo.f > 0.0;
+      const std::vector<double> dq = loaded ? w_.load_response() : std::vector<double>(lo.q.size(), 0.0);
+      double s = loaded ? w_.predict_break(dq, guard) : 0.0;
+      if (!(s > 0.0) || !std::isfinite(s)) s = loaded ? cap : std::min(cap, 1e-3 * def_.specimen.cell_size);
+      s = std::min(s, cap);
+      guess = lo.q;
+      for (std::size_t i = 0; i < guess.size(); ++i) guess[i] += s * dq[i];
+      d = lo.d + s;
+    } else {
+      // Regula falsi (Illinois) on g(δ) - (1 + break_tol/2) between lo and hi.
+      d = lo.d + (hi.d - lo.d) * glo / (glo - ghi);
+      const double span = hi.d - lo.d;
+      if (!(d > lo.d + 1e-3 * span && d < hi.d - 1e-3 * span)) d = 0.5 * (lo.d + hi.d);
+      d = std::min(d, lo.d + cap);
+      guess = lerp(lo.q, hi.q, (d - lo.d) / span);
+    }
+    if (d > d_start + guard)
+      return fail(fmt::format("no weak-line beam reaches its threshold before the plate has moved {:.4g} l_p (the bar's height)", guard));
+    w_.set_positions(guess);
+    w_.hold_plate(d);
+    const StaticReport rep = w_.solve_equilibrium(false);
+    ++stats_.advance_solves;
+    if (!rep.converged) {
+      // Too far for Newton from this guess: back to lo with half the advance.
+      ++stats_.retries;
+      cap = 0.5 * (d - lo.d);
+      w_.set_positions(lo.q);
+      w_.hold_plate(lo.d);
+      if (cap < 1e-9 * def_.specimen.cell_size) return fail("loading to the next break: " + rep.message);
+      const StaticReport back = w_.solve_equilibrium(false);
+      if (!back.converged) return fail("loading to the next break, back at the last equilibrium: " + back.message);
+      continue;
+    }
+    stats_.max_residual = std::max(stats_.max_residual, rep.residual);
+    Point p = here();
+    f_max_ = std::max(f_max_, p.f);
+    if (p.g >= 1.0 && p.g <= target_hi) {
+      w_.book_load_advance(d_start, f_start, p.d, p.f, u_start);
+      w_.advance_clock((p.d - d_start) / def_.plates.speed);
+      last_increment_ = p.d - d_start;
+      ++stats_.load_advances;
+      ++stats_.avalanches;
+      state_ = State::avalanche;
+      last_break_t_ = w_.time();
+      tail_force_ = 0.0;
+      tail_steps_ = 0;
+      if (def_.run.t_max > 0 && w_.time() >= def_.run.t_max) w_.stop("t_max reached", false);
+      return true;
+    }
+    const double target = 1.0 + 0.5 * qs.break_tol;
+    if (p.g < 1.0) {
+      lo = std::move(p);
+      glo = lo.g - target;
+      if (bracketed && side == -1) ghi *= 0.5;
+      side = -1;
+    } else {
+      hi = std::move(p);
+      ghi = hi.g - target;
+      if (bracketed && side == +1) glo *= 0.5;
+      side = +1;
+      if (!bracketed) glo = lo.g - target;
+      bracketed = true;
+    }
+  }
+  return fail(fmt::format("no plate displacement with the largest failure index in [1, {}] after {} equilibrium solves "
+                          "(quasi_static.max_bracket)", target_hi, qs.max_bracket));
+}
+
+QuasiStaticDriver::StartState QuasiStaticDriver::first_break_state(World& probe, const scene::SceneDef& def,
+                                                                     double fraction) {
+  const std::vector<double> rest = probe.positions();
+  QuasiStaticDriver d(probe, def);
+  while (!probe.finished() && !d.in_avalanche()) d.advance();
+  if (probe.unstable() || !d.in_avalanche())
+    throw std::runtime_error(fmt::format("{}: key 'plates.start': the first break could not be found: {}", def.source,
+                                         probe.reason()));
+  StartState s;
+  s.first_break = probe.deflection();
+  s.deflection = fraction * s.first_break;
+  probe.set_positions(lerp(rest, probe.positions(), fraction));
+  probe.hold_plate(s.deflection);
+  const auto rep = probe.solve_equilibrium(false);
+  if (!rep.converged)
+    throw std::runtime_error(fmt::format("{}: key 'plates.start_fraction': no equilibrium at δ = {:.6g}: {}", def.source,
+                                         s.deflection, rep.message));
+  s.positions = probe.positions();
+  s.velocities = probe.load_response();
+  for (double& v : s.velocities) v *= def.plates.speed;
+  return s;
+}
+
+}  // namespace crackle::physics

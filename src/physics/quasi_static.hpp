@@ -1,0 +1,82 @@
+// The quasi-static driver: the v0 → 0 limit of the three-point bending test (docs/model.md #27).
+//
+// Between avalanches the bar is at elastic equilibrium for the held plate displacement δ. The
+// plate is advanced straight to the δ at which the first intact weak-line beam reaches failure
+// index 1 (predicted from the linear response dq/dδ, then bracketed by equilibrium solves until
+// the largest index lies in [1, 1 + quasi_static.break_tol]). The avalanche that follows is
+// integrated with the World's own integrator and every force law, the plate held, until it has
+// died out (quasi_static.quiet_time / kinetic_tol / max_tail); the state is then relaxed to
+// equilibrium. A beam left at or above 1 by the relaxation restarts the dynamics at the same δ.
+//
+// Clock: a load advance Δδ adds Δδ/v0 of loading time; avalanche steps add Δt each. Events,
+// force samples and bursts therefore keep their meaning, with waiting times in loading time.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "physics/world.hpp"
+
+namespace crackle::physics {
+
+/// Counters of a quasi-static run (summary.json "quasi_static").
+struct QuasiStaticStats {
+  std::uint64_t load_advances = 0;     ///< loads to a next break
+  std::uint64_t advance_solves = 0;    ///< equilibrium solves in load advances (≥ 1 per advance)
+  std::uint64_t avalanches = 0;        ///< dynamic episodes started by a load advance
+  std::uint64_t retries = 0;           ///< load-advance solves that failed and were retried with half the advance
+  std::uint64_t restarts = 0;          ///< relaxations that left a beam at ≥ 1 (dynamics resumed)
+  std::uint64_t tails_cut = 0;         ///< avalanches ended by max_tail with kinetic energy above kinetic_tol
+  std::uint64_t dynamic_steps = 0;     ///< integrated steps
+  double dynamic_seconds = 0.0;        ///< wall time of the integrated steps
+  double load_seconds = 0.0;           ///< wall time of the load advances (solves, predictions)
+  double relax_seconds = 0.0;          ///< wall time of the relaxations after avalanches
+  double max_residual = 0.0;           ///< largest residual of an accepted equilibrium [E_b t l_p]
+};
+
+class QuasiStaticDriver {
+ public:
+  /// The world must have been built from def with plates.driving = "quasi_static" (or be a
+  /// dynamic world that uses the driver only to find the first break, see first_break_state).
+  QuasiStaticDriver(World& world, const scene::SceneDef& def);
+
+  /// What one call of advance() did.
+  enum class Did {
+    step,         ///< one integrated step of an avalanche
+    equilibrium,  ///< relaxed after an avalanche, or loaded to the next break: a new equilibrium
+  };
+  /// One unit of work. When the run cannot go on (solver failure, no break possible) it stops
+  /// the world with a message naming the case (world.finished(), world.unstable()).
+  Did advance();
+  [[nodiscard]] bool in_avalanche() const { return state_ == State::avalanche; }
+  [[nodiscard]] const QuasiStaticStats& stats() const { return stats_; }
+
+  /// Load the bar quasi-statically to the first break, then return the equilibrium at
+  /// fraction × its displacement and the quasi-static velocity field v0 dq/dδ there. For the
+  /// dynamic driving's start = "first_break". Throws std::runtime_error when it cannot.
+  struct StartState {
+    double deflection = 0.0, first_break = 0.0;
+    std::vector<double> positions, velocities;
+  };
+  static StartState first_break_state(World& world, const scene::SceneDef& def, double fraction);
+
+ private:
+  enum class State { start, loading, avalanche };
+  bool load_to_next_break();
+  void end_avalanche();
+  bool fail(const std::string& what);
+
+  World& w_;
+  scene::SceneDef def_;
+  State state_ = State::start;
+  QuasiStaticStats stats_;
+  std::size_t seen_events_ = 0;
+  double last_break_t_ = 0.0;
+  double last_increment_ = 0.0;
+  double f_max_ = 0.0;                  // largest plate force so far
+  double tail_force_ = 0.0;             // sum of the plate force over the steps since the last break
+  std::uint64_t tail_steps_ = 0;
+};
+
+}  // namespace crackle::physics

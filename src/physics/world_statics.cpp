@@ -1,0 +1,471 @@
+// Statics of the World: the elastic equilibrium at a held plate displacement (Newton's method on
+// the sparse tangent stiffness), the linear response to the plate, and the prediction of the
+// next break. The quasi-static driver (quasi_static.cpp) is built from these.
+//
+// At rest every velocity-dependent force of the model vanishes: Kelvin–Voigt beams, normal
+// contact damping, and the stateless Haff–Werner friction (F_t ∝ v_t, capped by μ F_n; no static
+// friction). The equilibrium of the v0 → 0 limit therefore balances the beams, the overlap
+// contacts (bonded pairs and others) and the plates' overlap forces alone (docs/model.md #27).
+#include "physics/world.hpp"
+
+#include <Eigen/Sparse>
+#include <Eigen/SparseLU>
+#include <Eigen/OrderingMethods>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "physics/fast_math.hpp"
+
+namespace crackle::physics {
+namespace {
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+constexpr double kInf = std::numeric_limits<double>::infinity();
+}  // namespace
+
+struct World::Tangent {
+  using Mat = Eigen::SparseMatrix<double>;
+  Mat K;
+  Eigen::SparseLU<Mat, Eigen::COLAMDOrdering<int>> lu;
+  std::vector<Eigen::Triplet<double>> trip;
+  bool factorized = false;
+  Eigen::Index pattern_nnz = -1;  // nnz of the last analysed pattern (re-analysed when it changes)
+};
+
+void World::TangentDeleter::operator()(Tangent* t) const { delete t; }
+World::~World() = default;
+
+void World::pose_vertices(std::uint32_t g, const double* q, std::vector<Vec2>& out) const {
+  const auto local = sp_.local_vertices(g);
+  double s, c;
+  small_sincos(q[2], s, c);  // as phase_vertices
+  out.resize(local.size());
+  for (std::size_t k = 0; k < local.size(); ++k)
+    out[k] = Vec2(q[0] + (c * local[k].x() - s * local[k].y()), q[1] + (s * local[k].x() + c * local[k].y()));
+}
+
+double World::beam_energy() const {
+  double u = 0.0;
+  for (const auto b : intact_) u += beam_state(b).energy;
+  return u;
+}
+
+void World::hold_plate(double d) {
+  plate_held_ = true;
+  moving_from_origin_ = false;
+  plate_disp_ = d;
+  plate_speed_ = 0.0;
+  for (std::size_t p = 0; p < plates_.size(); ++p) {
+    model::Plate moved = plates_[p];
+    if (moved.moving) moved.centre.y() -= plate_disp_;
+    plate_poly_[p] = moved.corners();
+  }
+}
+
+void World::start_moving(double d, const std::vector<double>& vel) {
+  hold_plate(d);
+  plate_held_ = false;
+  moving_from_origin_ = true;
+  move_origin_d_ = d;
+  t_ = d / def_.plates.speed;
+  move_origin_t_ = t_;
+  plate_speed_ = def_.plates.speed;
+  for (std::size_t k = 0; k < 3 * n_; ++k) {
+    vel_[k] = inv_mass_[k] > 0.0 ? vel[k] : 0.0;
+    integ_->set_dof(k, pos_[k], vel_[k]);
+  }
+}
+
+void World::set_positions(const std::vector<double>& q) {
+  for (std::size_t k = 0; k < 3 * n_; ++k) {
+    if (inv_mass_[k] > 0.0) pos_[k] = q[k];
+    vel_[k] = 0.0;
+    integ_->set_dof(k, pos_[k], 0.0);
+  }
+}
+
+void World::book_load_advance(double d0, double f0, double d1, double f1, double u_beam0) {
+  const double w = 0.5 * (f0 + f1) * (d1 - d0);
+  acc_energy_.plate_work += w;
+  acc_energy_.contact_elastic += w - (beam_energy() - u_beam0);
+}
+
+std::size_t World::pinned_dof() const {
+  // The grain nearest to the middle of the loading plate's face: its x is held in the solves.
+  // Without friction at rest the bar could slide along the plates (a zero mode of the tangent);
+  // the pin carries the net horizontal force of the plates instead, which the symmetric set-up
+  // keeps near zero (reported as pin_reaction in summary.json).
+  if (sp_.plates.empty()) return static_cast<std::size_t>(-1);
+  Vec2 at{0.0, 0.0};
+  for (const auto& p : sp_.plates)
+    if (p.moving) at = p.centre - Vec2(0.0, 0.5 * p.side);
+  std::size_t best = 0;
+  double dmin = std::numeric_limits<double>::infinity();
+  for (std::size_t g = 0; g < n_; ++g) {
+    const double d = (sp_.grains[g].centroid - at).squaredNorm();
+    if (d < dmin) {
+      dmin = d;
+      best = g;
+    }
+  }
+  return 3 * best;
+}
+
+double World::static_residual() {
+  std::fill(vel_.begin(), vel_.end(), 0.0);
+  plate_speed_ = 0.0;
+  const auto& fx = def_.effects;
+  if (fx.contacts || fx.bonded_contacts || fx.plates) {
+    phase_vertices();
+    phase_neighbors();
+  }
+  if (sum_forces_)
+    phase_forces();
+  else
+    std::fill(force_.begin(), force_.end(), 0.0);
+  if (fx.plates) phase_plates<false, false>();  // at rest damping and friction vanish
+  if (!loads_.empty()) phase_loads();           // constant loads (tests): no work at rest
+  const double lp = sp_.cell_size;
+  const double scale = def_.material.beam_modulus * sp_.thickness * lp;
+  double r = 0.0;
+  for (std::size_t g = 0; g < n_; ++g) {
+    if (free_dof(3 * g)) r = std::max({r, std::abs(force_[3 * g]), std::abs(force_[3 * g + 1])});
+    if (free_dof(3 * g + 2)) r = std::max(r, std::abs(force_[3 * g + 2]) / lp);
+  }
+  pin_reaction_ = pin_dof_ < 3 * n_ ? force_[pin_dof_] : 0.0;
+  static_stats_.max_pin_reaction = std::max(static_stats_.max_pin_reaction, std::abs(pin_reaction_));
+  return r / scale;
+}
+
+void World::assemble_tangent() {
+  if (!tangent_) tangent_.reset(new Tangent);
+  Tangent& T = *tangent_;
+  const auto t0 = Clock::now();
+  T.trip.clear();
+  const double lp = sp_.cell_size;
+  // Central differences of the force laws. The step balances truncation (h²) against the
+  // round-off of coordinates O(L) (1e-16 L / h): 1e-6 l_p gives ~1e-8 relative error in K,
+  // plenty for Newton (the residual is the exact force).
+  const double h = 1e-6 * lp;
+  auto add_block = [&](const std::uint32_t* dof, int m, const double* k) {
+    for (int r = 0; r < m; ++r)
+      for (int c = 0; c < m; ++c)
+        if (k[r * m + c] != 0.0) T.trip.emplace_back(static_cast<int>(dof[r]), static_cast<int>(dof[c]), k[r * m + c]);
+  };
+  // K = -∂F/∂q of an item whose forces on its m dofs are f(q).
+  auto fd_block = [&](int m, double* q, double* k, auto&& f) {
+    double fp[6], fm[6];
+    for (int c = 0; c < m; ++c) {
+      const double q0 = q[c];
+      const double hc = c % 3 == 2 ? h / lp : h;  // angles: h / l_p
+      q[c] = q0 + hc;
+      f(q, fp);
+      q[c] = q0 - hc;
+      f(q, fm);
+      q[c] = q0;
+      for (int r = 0; r < m; ++r) k[r * m + c] = -(fp[r] - fm[r]) / (2.0 * hc);
+    }
+  };
+  // Beams.
+  for (const std::uint32_t b : intact_) {
+    const std::uint32_t i = bi_[b], j = bj_[b];
+    double q[6] = {pos_[3 * i], pos_[3 * i + 1], pos_[3 * i + 2], pos_[3 * j], pos_[3 * j + 1], pos_[3 * j + 2]};
+    double k[36];
+    fd_block(6, q, k, [&](const double* x, double* out) {
+      const BeamResult r = beam_force_e0<false>({x[0], x[1]}, {x[3], x[4]}, x[2], x[5], rest_[b], e0_[b]);
+      out[0] = r.f_i.x(); out[1] = r.f_i.y(); out[2] = r.m_i;
+      out[3] = r.f_j.x(); out[4] = r.f_j.y(); out[5] = r.m_j;
+    });
+    const std::uint32_t dof[6] = {3 * i, 3 * i + 1, 3 * i + 2, 3 * j, 3 * j + 1, 3 * j + 2};
+    add_block(dof, 6, k);
+  }
+  // Grain–grain overlap contacts of the neighbour list (the general clipper: the same overlap
+  // as the certified path to round-off).
+  std::vector<Vec2> Pi, Pj;
+  for (const Pair& pr : pairs_) {
+    const std::uint32_t i = pr.i, j = pr.j;
+    double q[6] = {pos_[3 * i], pos_[3 * i + 1], pos_[3 * i + 2], pos_[3 * j], pos_[3 * j + 1], pos_[3 * j + 2]};
+    bool touched = false;
+    auto force = [&](const double* x, double* out) {
+      pose_vertices(i, x, Pi);
+      pose_vertices(j, x + 3, Pj);
+      const Vec2 Ri{x[0], x[1]}, Rj{x[3], x[4]};
+      const geometry::Overlap o = geometry::overlap_from_edge(Pi, Pj, Ri, Rj, min_area_, pr.first_edge());
+      std::fill(out, out + 6, 0.0);
+      if (!o.valid) return;
+      touched = true;
+      const ContactForce f = contact_force<false, false>(o, {Ri, {0, 0}, 0, mass_[i]}, {Rj, {0, 0}, 0, mass_[j]}, grain_contact_);
+      out[0] = -f.f_j.x(); out[1] = -f.f_j.y(); out[2] = f.tau_i;
+      out[3] = f.f_j.x(); out[4] = f.f_j.y(); out[5] = f.tau_j;
+    };
+    // Pairs whose outlines are apart by more than the FD step cannot touch within it.
+    pose_vertices(i, q, Pi);
+    pose_vertices(j, q + 3, Pj);
+    if (pr.cert.i0 < 0 && geometry::separation_gap(Pi, Pj) > 4.0 * h) continue;
+    double k[36];
+    fd_block(6, q, k, force);
+    if (!touched) continue;
+    const std::uint32_t dof[6] = {3 * i, 3 * i + 1, 3 * i + 2, 3 * j, 3 * j + 1, 3 * j + 2};
+    add_block(dof, 6, k);
+  }
+  // Plates (fixed, held bodies): a 3 × 3 block on the grain.
+  for (const auto& [p, g] : plate_pairs_) {
+    const auto& pp = plate_poly_[p];
+    const Vec2 centre = 0.25 * (pp[0] + pp[1] + pp[2] + pp[3]);
+    double q[3] = {pos_[3 * g], pos_[3 * g + 1], pos_[3 * g + 2]};
+    bool touched = false;
+    double k[9];
+    fd_block(3, q, k, [&](const double* x, double* out) {
+      pose_vertices(g, x, Pj);
+      const Vec2 Rg{x[0], x[1]};
+      const auto o = geometry::overlap_from_edge(pp, Pj, centre, Rg, min_area_, 0);
+      std::fill(out, out + 3, 0.0);
+      if (!o.valid) return;
+      touched = true;
+      const auto f = contact_force<false, false>(o, {centre, {0, 0}, 0, kInf}, {Rg, {0, 0}, 0, mass_[g]}, plate_contact_);
+      out[0] = f.f_j.x(); out[1] = f.f_j.y(); out[2] = f.tau_j;
+    });
+    if (!touched) continue;
+    const std::uint32_t dof[3] = {3 * g, 3 * g + 1, 3 * g + 2};
+    add_block(dof, 3, k);
+  }
+  // The tangent is not symmetric: the overlap law (F = E t A / l_c along the chord's normal) is
+  // not a potential force, and a symmetrized tangent stalls Newton's method once cracks open
+  // (measured: linear convergence to ~1e-5 and no descent below), so it is factorized by sparse
+  // LU. Held dofs (fix_grain, the pinned x) become identity rows; a tiny diagonal shift keeps soft
+  // modes of the frictionless equilibrium factorizable.
+  const auto nd = static_cast<Eigen::Index>(3 * n_);
+  Tangent::Mat K(nd, nd);
+  K.setFromTriplets(T.trip.begin(), T.trip.end());
+  const Tangent::Mat& Ks = K;
+  double dmax = 0.0;
+  for (Eigen::Index d = 0; d < nd; ++d) dmax = std::max(dmax, std::abs(Ks.coeff(d, d)));
+  T.trip.clear();
+  for (int o = 0; o < Ks.outerSize(); ++o)
+    for (Tangent::Mat::InnerIterator it(Ks, o); it; ++it) {
+      const auto r = static_cast<std::size_t>(it.row()), c = static_cast<std::size_t>(it.col());
+      if (!free_dof(r) || !free_dof(c)) continue;
+      T.trip.emplace_back(static_cast<int>(r), static_cast<int>(c), it.value());
+    }
+  const double shift = 1e-12 * std::max(dmax, 1e-300);
+  for (Eigen::Index d = 0; d < nd; ++d)
+    T.trip.emplace_back(static_cast<int>(d), static_cast<int>(d), !free_dof(static_cast<std::size_t>(d)) ? 1.0 : shift);
+  T.K.resize(nd, nd);
+  T.K.setFromTriplets(T.trip.begin(), T.trip.end());
+  static_stats_.assemble_seconds += seconds_since(t0);
+  const auto t1 = Clock::now();
+  if (T.K.nonZeros() != T.pattern_nnz) {
+    T.lu.analyzePattern(T.K);
+    T.pattern_nnz = T.K.nonZeros();
+  }
+  T.lu.factorize(T.K);
+  T.factorized = T.lu.info() == Eigen::Success;
+  ++static_stats_.factorizations;
+  static_stats_.factor_seconds += seconds_since(t1);
+}
+
+StaticReport World::solve_equilibrium(bool relaxation) {
+  const auto t0 = Clock::now();
+  StaticReport rep;
+  const auto& qs = def_.quasi_static;
+  // The kinetic energy left is removed by the relaxation.
+  double kin = 0.0;
+  for (std::size_t q = 0; q < 3 * n_; ++q) kin += 0.5 * vel_[q] * vel_[q] * dof_mass_[q];
+  if (relaxation) {
+    acc_energy_.dissipated += kin;
+    static_stats_.relaxation_dissipated += kin;
+  }
+  double r = static_residual();
+  std::vector<double> f_old = force_, q_old, dq(3 * n_);
+  double u_old = u_beam_step_;
+  auto norm2 = [&](const std::vector<double>& f) {
+    double s = 0.0;
+    for (std::size_t k = 0; k < 3 * n_; ++k)
+      if (free_dof(k)) s += f[k] * f[k];
+    return std::sqrt(s);
+  };
+  double n_old = norm2(f_old);
+  int it = 0;
+  for (; it < qs.max_newton && r > qs.force_tol; ++it) {
+    assemble_tangent();
+    if (!tangent_->factorized) {
+      rep.message = "the tangent stiffness could not be factorized";
+      break;
+    }
+    Eigen::VectorXd rhs(static_cast<Eigen::Index>(3 * n_));
+    for (std::size_t k = 0; k < 3 * n_; ++k) rhs[static_cast<Eigen::Index>(k)] = free_dof(k) ? f_old[k] : 0.0;
+    const Eigen::VectorXd x = tangent_->lu.solve(rhs);
+    double move = 0.0;
+    for (std::size_t g = 0; g < n_; ++g) {
+      const double dx = x[static_cast<Eigen::Index>(3 * g)], dy = x[static_cast<Eigen::Index>(3 * g + 1)];
+      move = std::max(move, std::sqrt(dx * dx + dy * dy) + std::abs(x[static_cast<Eigen::Index>(3 * g + 2)]) * radius_[g]);
+    }
+    if (!std::isfinite(move)) {
+      rep.message = "the Newton step is not finite (singular tangent stiffness)";
+      break;
+    }
+    double alpha = move > qs.max_step ? qs.max_step / move : 1.0;
+    for (std::size_t k = 0; k < 3 * n_; ++k) dq[k] = x[static_cast<Eigen::Index>(k)];
+    q_old = pos_;
+    // Backtracking on the residual's 2-norm: contacts that open or close within the step make
+    // the full Newton step overshoot; halve it until the residual falls (at most 12 times).
+    double n_new = 0.0;
+    bool descent = true;
+    for (int ls = 0;; ++ls) {
+      for (std::size_t k = 0; k < 3 * n_; ++k)
+        if (free_dof(k)) pos_[k] = q_old[k] + alpha * dq[k];
+      r = static_residual();
+      n_new = norm2(force_);
+      if (n_new < n_old) break;
+      if (ls == 12) {
+        descent = false;
+        break;
+      }
+      alpha *= 0.5;
+      ++static_stats_.line_search_cuts;
+    }
+    // Energy of the relaxation: the work of the net force along the step (trapezoid) is what
+    // the solver takes out; the elastic energy falls by the work of the elastic forces.
+    double w = 0.0, w_ext = 0.0;
+    for (std::size_t k = 0; k < 3 * n_; ++k) w += 0.5 * (f_old[k] + force_[k]) * (pos_[k] - q_old[k]);
+    for (const auto& [g, f] : loads_)
+      for (int c = 0; c < 3; ++c) w_ext += f[static_cast<std::size_t>(c)] * (pos_[3 * g + c] - q_old[3 * g + c]);
+    if (relaxation) {
+      acc_energy_.dissipated += w;
+      static_stats_.relaxation_dissipated += w;
+      acc_energy_.external_work += w_ext;
+      acc_energy_.contact_elastic += -(w - w_ext) - (u_beam_step_ - u_old);
+    }
+    u_old = u_beam_step_;
+    f_old = force_;
+    n_old = n_new;
+    if (!descent) {
+      ++it;
+      // A stalled solve is an equilibrium to the precision that matters when its residual is
+      // small, or when the full Newton step (K⁻¹ F, the estimated distance to the equilibrium)
+      // would change no weak-line beam's failure index by more than a tenth of break_tol.
+      if (r <= qs.stall_tol || failure_change(dq) <= 0.1 * qs.break_tol) {
+        ++static_stats_.stalled;
+        rep.stalled = true;
+      } else {
+        rep.message = fmt::format("Newton's method stalled at residual {:.3g} > quasi_static.stall_tol = {:.3g} (no descent along the Newton step)",
+                                  r, qs.stall_tol);
+      }
+      break;
+    }
+  }
+  if (!std::isfinite(r) && rep.message.empty()) rep.message = "the residual force is not finite";
+  rep.converged = (r <= qs.force_tol || rep.stalled) && std::isfinite(r);
+  if (!rep.converged && rep.message.empty())
+    rep.message = fmt::format("no equilibrium after {} Newton iterations (residual {:.3g} > quasi_static.force_tol = {:.3g})",
+                              it, r, qs.force_tol);
+  rep.iterations = it;
+  rep.residual = r;
+  for (std::size_t k = 0; k < 3 * n_; ++k) integ_->set_dof(k, pos_[k], 0.0);
+  rep.seconds = seconds_since(t0);
+  ++static_stats_.solves;
+  static_stats_.iterations += static_cast<std::uint64_t>(it);
+  static_stats_.seconds += rep.seconds;
+  return rep;
+}
+
+std::vector<double> World::load_response() {
+  std::vector<double> dq(3 * n_, 0.0);
+  if (!def_.effects.plates) return dq;
+  static_residual();  // neighbour lists and plate pairs for this state
+  assemble_tangent();
+  if (!tangent_->factorized) return dq;
+  // ∂F/∂δ: the top plate's overlap forces on the grains, by central differences in δ.
+  const double h = 1e-6 * sp_.cell_size;
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * n_));
+  std::vector<Vec2> Pg;
+  for (const auto& [p, g] : plate_pairs_) {
+    if (!plates_[p].moving) continue;
+    pose_vertices(g, &pos_[3 * g], Pg);
+    const Vec2 Rg{pos_[3 * g], pos_[3 * g + 1]};
+    double f[2][3] = {{0, 0, 0}, {0, 0, 0}};
+    for (int side = 0; side < 2; ++side) {
+      model::Plate moved = plates_[p];
+      moved.centre.y() -= plate_disp_ + (side == 0 ? h : -h);
+      const auto pp = moved.corners();
+      const Vec2 centre = moved.centre;
+      const auto o = geometry::overlap_from_edge(pp, Pg, centre, Rg, min_area_, 0);
+      if (!o.valid) continue;
+      const auto fc = contact_force<false, false>(o, {centre, {0, 0}, 0, kInf}, {Rg, {0, 0}, 0, mass_[g]}, plate_contact_);
+      f[side][0] = fc.f_j.x();
+      f[side][1] = fc.f_j.y();
+      f[side][2] = fc.tau_j;
+    }
+    for (int c = 0; c < 3; ++c)
+      if (free_dof(3 * g + c)) rhs[static_cast<Eigen::Index>(3 * g + c)] += (f[0][c] - f[1][c]) / (2.0 * h);
+  }
+  const Eigen::VectorXd x = tangent_->lu.solve(rhs);
+  for (std::size_t k = 0; k < 3 * n_; ++k) dq[k] = std::isfinite(x[static_cast<Eigen::Index>(k)]) ? x[static_cast<Eigen::Index>(k)] : 0.0;
+  return dq;
+}
+
+FailureMax World::max_failure() const {
+  FailureMax m;
+  m.rank = breakable_rank_.size();
+  for (std::size_t r = 0; r < breakable_rank_.size(); ++r) {
+    if (rank_broken_[r]) continue;
+    const std::uint32_t b = breakable_rank_[r];
+    const BeamResult st = beam_state(b);
+    const auto& be = sp_.beams[b];
+    const double f = failure_index(st.eps, st.theta1, st.theta2, be.eps_th, be.theta_th, def_.breaking.tension_only).value;
+    if (m.rank == breakable_rank_.size() || f > m.value) {
+      m.value = f;
+      m.rank = r;
+    }
+  }
+  return m;
+}
+
+double World::failure_change(const std::vector<double>& dq) const {
+  double worst = 0.0;
+  for (std::size_t r = 0; r < breakable_rank_.size(); ++r) {
+    if (rank_broken_[r]) continue;
+    const std::uint32_t b = breakable_rank_[r], i = bi_[b], j = bj_[b];
+    const auto& be = sp_.beams[b];
+    auto f = [&](double s) {
+      const BeamResult st = beam_force_e0<false>({pos_[3 * i] + s * dq[3 * i], pos_[3 * i + 1] + s * dq[3 * i + 1]},
+                                                 {pos_[3 * j] + s * dq[3 * j], pos_[3 * j + 1] + s * dq[3 * j + 1]},
+                                                 pos_[3 * i + 2] + s * dq[3 * i + 2], pos_[3 * j + 2] + s * dq[3 * j + 2],
+                                                 rest_[b], e0_[b]);
+      return failure_index(st.eps, st.theta1, st.theta2, be.eps_th, be.theta_th, def_.breaking.tension_only).value;
+    };
+    worst = std::max(worst, std::abs(f(1.0) - f(0.0)));
+  }
+  return worst;
+}
+
+double World::predict_break(const std::vector<double>& dq, double s_max) const {
+  double best = kInf;
+  for (std::size_t r = 0; r < breakable_rank_.size(); ++r) {
+    if (rank_broken_[r]) continue;
+    const std::uint32_t b = breakable_rank_[r], i = bi_[b], j = bj_[b];
+    const auto& be = sp_.beams[b];
+    auto f = [&](double s) {
+      const BeamResult st = beam_force_e0<false>({pos_[3 * i] + s * dq[3 * i], pos_[3 * i + 1] + s * dq[3 * i + 1]},
+                                                 {pos_[3 * j] + s * dq[3 * j], pos_[3 * j + 1] + s * dq[3 * j + 1]},
+                                                 pos_[3 * i + 2] + s * dq[3 * i + 2], pos_[3 * j + 2] + s * dq[3 * j + 2],
+                                                 rest_[b], e0_[b]);
+      return failure_index(st.eps, st.theta1, st.theta2, be.eps_th, be.theta_th, def_.breaking.tension_only).value;
+    };
+    if (f(0.0) >= 1.0) return 0.0;
+    const double hi_s = std::min(s_max, best);
+    if (f(hi_s) < 1.0) continue;  // convex along the path: no crossing before hi_s
+    double lo = 0.0, hi = hi_s;
+    for (int k = 0; k < 60 && hi - lo > 1e-14 * hi; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      (f(mid) >= 1.0 ? hi : lo) = mid;
+    }
+    best = hi;
+  }
+  return best;
+}
+
+}  // namespace crackle::physics
