@@ -136,7 +136,6 @@ double World::static_residual() {
     if (free_dof(3 * g + 2)) r = std::max(r, std::abs(force_[3 * g + 2]) / lp);
   }
   pin_reaction_ = pin_dof_ < 3 * n_ ? force_[pin_dof_] : 0.0;
-  static_stats_.max_pin_reaction = std::max(static_stats_.max_pin_reaction, std::abs(pin_reaction_));
   return r / scale;
 }
 
@@ -364,6 +363,7 @@ StaticReport World::solve_equilibrium(bool relaxation) {
                               it, r, qs.force_tol);
   rep.iterations = it;
   rep.residual = r;
+  if (rep.converged) static_stats_.max_pin_reaction = std::max(static_stats_.max_pin_reaction, std::abs(pin_reaction_));
   for (std::size_t k = 0; k < 3 * n_; ++k) integ_->set_dof(k, pos_[k], 0.0);
   rep.seconds = seconds_since(t0);
   ++static_stats_.solves;

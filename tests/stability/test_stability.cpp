@@ -19,10 +19,12 @@
 
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "model/build.hpp"
+#include "physics/quasi_static.hpp"
 #include "physics/world.hpp"
 #include "scene/scene.hpp"
 
@@ -36,12 +38,14 @@ enum class Expect {
   refused,      ///< the World refuses the scene's Δt (SceneError naming the limit)
   end_or_stop,  ///< either ends normally or stops itself as unstable with a diagnostic
   stopped,      ///< must stop itself as unstable with a diagnostic
+  failed,       ///< quasi-static: ends as "the bar failed" (the load dropped to ~0 in an avalanche)
 };
 
 struct Case {
   const char* name;
   Expect expect;
   double dt_over_limit = 0.0;  ///< > 0: the test sets integrator.dt to this × the estimate
+  std::size_t min_avalanches = 0;  ///< quasi-static: at least this many avalanches that broke beams and arrested
 };
 
 std::string scene_path(const char* name) {
@@ -88,9 +92,18 @@ TEST_P(Hard, StaysPhysicalOrStopsWithADiagnostic) {
     return true;
   };
   bool finite = true;
+  // Quasi-static scenes run through the driver: integrated avalanche steps and equilibria.
+  std::unique_ptr<physics::QuasiStaticDriver> drv;
+  if (def.plates.driving == "quasi_static") drv = std::make_unique<physics::QuasiStaticDriver>(w, def);
+  std::size_t arrests = 0, broken_before = 0;
   while (!w.finished()) {
-    w.step();
-    if ((w.step_count() & 63) == 0 || w.finished()) {
+    const bool eq = drv && drv->advance() == physics::QuasiStaticDriver::Did::equilibrium;
+    if (!drv) w.step();
+    if (eq && !drv->in_avalanche() && !w.finished()) {  // an avalanche has arrested in an equilibrium
+      arrests += w.broken_count() > broken_before;
+      broken_before = w.broken_count();
+    }
+    if ((w.step_count() & 63) == 0 || w.finished() || eq) {
       finite = finite_state();
       if (!finite) break;
       const auto e = w.energy();
@@ -124,7 +137,17 @@ TEST_P(Hard, StaysPhysicalOrStopsWithADiagnostic) {
   EXPECT_LE(r.max_kinetic_over_work, 1.02) << c.name;
   EXPECT_LT(r.plate_overlap, 0.2) << c.name;
   EXPECT_LT(r.pair_overlap, 0.25) << c.name;
+  if (drv) {
+    EXPECT_LT(drv->stats().max_residual, def.quasi_static.stall_tol) << c.name;
+    EXPECT_GE(drv->stats().avalanches, c.min_avalanches) << c.name;
+    EXPECT_GE(arrests + 1, c.min_avalanches) << c.name << ": " << arrests << " avalanches broke beams and arrested";
+    RecordProperty("avalanches", std::to_string(drv->stats().avalanches));
+  }
   switch (c.expect) {
+    case Expect::failed:
+      EXPECT_EQ(r.reason.rfind("the bar failed", 0), 0u) << c.name << ": " << r.reason;
+      EXPECT_LT(r.broken, r.breakable) << c.name;
+      break;
     case Expect::broken:
     case Expect::end_or_stop:
       EXPECT_EQ(r.reason, "all weak-line beams broken") << c.name;
@@ -150,6 +173,9 @@ const Case kCases[] = {
     {"dt_1.2_forced", Expect::end_or_stop, 1.2}, {"dt_3_forced", Expect::stopped, 3.0},
     {"square_lattice_vertex", Expect::broken},
     {"square_lattice_edge", Expect::broken}, {"broken_collide", Expect::t_max},
+    {"qs_m1_stretching", Expect::broken},    {"qs_m1_bending", Expect::broken},
+    {"qs_m50_stretching", Expect::broken},   {"qs_m50_bending", Expect::broken},
+    {"qs_arrest_restart", Expect::broken, 0.0, 6}, {"qs_snap_back", Expect::failed},
 };
 
 std::string case_name(const ::testing::TestParamInfo<Case>& info) {

@@ -5,3 +5,6 @@ target_link_libraries(test_world_validation PRIVATE crackle_warnings)
 # The O(1) overlap of neighbours and the AVX2 contact kernel against the clipper and CGAL's exact intersection.
 crackle_test(test_neighbour_overlap LABEL unit SOURCES test_neighbour_overlap.cpp LIBS crackle_geometry crackle_physics crackle_model crackle_scene CGAL::CGAL)
 target_link_libraries(test_neighbour_overlap PRIVATE crackle_warnings)
+# The equilibrium solver and the quasi-static driver (issue 16): seconds.
+crackle_test(test_quasi_static LABEL unit SOURCES test_quasi_static.cpp LIBS crackle_physics crackle_model crackle_scene)
+target_link_libraries(test_quasi_static PRIVATE crackle_warnings)

@@ -1,0 +1,340 @@
+// The equilibrium solver and the quasi-static driver (issue 16, "Unit tests"): the Newton
+// equilibrium against Euler–Bernoulli, its residual, the elastic slope F(δ) of the static bar
+// against a slow dynamic run, the predicted next break against where the criterion reaches 1,
+// the energy balance, bad input, and determinism on one and two threads.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "model/build.hpp"
+#include "physics/quasi_static.hpp"
+#include "physics/world.hpp"
+#include "scene/scene.hpp"
+
+using namespace crackle;
+using geometry::Vec2;
+
+namespace {
+
+/// n unit squares in a row joined by beams (as in test_validation.cpp).
+model::Specimen square_row(int n) {
+  model::Specimen sp;
+  sp.length = n;
+  sp.height = 1.0;
+  sp.cell_size = 1.0;
+  sp.weak_line_x = 0.5 * n;
+  const std::vector<Vec2> local = {{-0.5, -0.5}, {0.5, -0.5}, {0.5, 0.5}, {-0.5, 0.5}};
+  for (int g = 0; g < n; ++g) {
+    model::Grain gr;
+    gr.centroid = {g + 0.5, 0.5};
+    gr.seed = gr.centroid;
+    gr.area = 1.0;
+    gr.mass = 1.0;
+    gr.inertia = 1.0 / 6.0;
+    gr.first_vertex = static_cast<std::uint32_t>(sp.vertices.size());
+    gr.n_vertices = 4;
+    gr.on_boundary = true;
+    sp.vertices.insert(sp.vertices.end(), local.begin(), local.end());
+    sp.grains.push_back(gr);
+  }
+  for (int g = 0; g + 1 < n; ++g) {
+    model::Beam b;
+    b.i = static_cast<std::uint32_t>(g);
+    b.j = static_cast<std::uint32_t>(g + 1);
+    b.l0 = 1.0;
+    b.width = 1.0;
+    b.area = 1.0;
+    b.second_moment = 1.0 / 12.0;
+    b.edge_a = {g + 1.0, 0.0};
+    b.edge_b = {g + 1.0, 1.0};
+    sp.beams.push_back(b);
+  }
+  return sp;
+}
+
+/// The small bar of the world tests (16 × 6 l_p), with extra keys.
+scene::SceneDef small_bar(std::vector<std::string> extra) {
+  std::vector<std::string> ov = {"specimen.length=16", "specimen.height=6", "plates.side=2", "plates.support_inset=1",
+                                 "plates.speed=0.002", "specimen.seed=5", "integrator.scheme=verlet",
+                                 "integrator.dt_fraction=0.5"};
+  ov.insert(ov.end(), extra.begin(), extra.end());
+  return scene::parse_scene("", "test", ov);
+}
+
+struct Fnv {
+  std::uint64_t h = 1469598103934665603ULL;
+  template <class T>
+  void add(const T& v) {
+    unsigned char b[sizeof(T)];
+    std::memcpy(b, &v, sizeof(T));
+    for (unsigned char c : b) h = (h ^ c) * 1099511628211ULL;
+  }
+};
+
+/// A quasi-static run of the small bar to its end; a hash of every event and the final state.
+std::uint64_t qs_run_hash(int threads, std::size_t* events = nullptr) {
+  auto def = small_bar({"plates.driving=quasi_static", "breaking.m=2", "breaking.lambda_eps=100",
+                        "breaking.lambda_theta=1", "run.threads=" + std::to_string(threads)});
+  const auto sp = model::build_specimen(def);
+  physics::World w(sp, def);
+  physics::QuasiStaticDriver drv(w, def);
+  while (!w.finished()) drv.advance();
+  EXPECT_FALSE(w.unstable()) << w.reason();
+  Fnv h;
+  for (const auto& e : w.events()) {
+    h.add(e.step);
+    h.add(e.t);
+    h.add(e.beam);
+    h.add(e.eps);
+  }
+  for (double q : w.positions()) h.add(q);
+  h.add(w.deflection());
+  if (events) *events = w.events().size();
+  return h.h;
+}
+
+}  // namespace
+
+TEST(Statics, CantileverEquilibriumIsEulerBernoulli) {
+  // A clamped row of 8 unit squares with a transverse load P at the last centroid: cubic
+  // elements between rigid nodes reproduce the continuum exactly, δ = P L³/(3EI), φ = P L²/(2EI)
+  // with L = 7, I = 1/12 (test_validation.cpp, CantileverRowDeflectsAsEulerBernoulli, reaches
+  // it by damped dynamics). Newton's method must land on it in a few iterations with the
+  // residual below force_tol; what is left is the co-rotational nonlinearity, (δ/L)² ≈ 1e-5.
+  const int n = 8;
+  const double L = n - 1.0, Ib = 1.0 / 12.0, P = 2e-6;
+  const auto sp = square_row(n);
+  auto def = scene::parse_scene("", "test",
+                                {"effects.contacts=false", "effects.bonded_contacts=false", "effects.plates=false",
+                                 "effects.breaking=false", "run.stop_when_broken=false", "quasi_static.force_tol=1e-13"});
+  physics::World w(sp, def);
+  w.fix_grain(0);
+  w.add_external_load(n - 1, {0.0, -P}, 0.0);
+  const auto rep = w.solve_equilibrium();
+  ASSERT_TRUE(rep.converged) << rep.message;
+  EXPECT_LE(rep.iterations, 6);
+  EXPECT_LE(w.static_residual(), 1e-13);
+  const double delta = -(w.positions()[3 * (n - 1) + 1] - sp.grains[n - 1].centroid.y());
+  const double rot = -w.positions()[3 * (n - 1) + 2];
+  EXPECT_NEAR(delta / (P * L * L * L / (3.0 * Ib)), 1.0, 1e-4);
+  EXPECT_NEAR(rot / (P * L * L / (2.0 * Ib)), 1.0, 1e-4);
+  // The load's work P δ/2 is stored in the beams; the solver dissipates the other half.
+  EXPECT_NEAR(w.beam_energy(), 0.5 * P * delta, 1e-6 * P * delta);
+  EXPECT_NEAR(w.energy().dissipated, 0.5 * P * delta, 1e-3 * P * delta);
+  EXPECT_NEAR(w.energy().residual(), 0.0, 1e-3 * P * delta);
+  // Velocities are zero and a step from the equilibrium stays there.
+  for (double v : w.velocities()) EXPECT_EQ(v, 0.0);
+  const double y = w.positions()[3 * (n - 1) + 1];
+  for (int k = 0; k < 50; ++k) w.step();
+  EXPECT_NEAR(w.positions()[3 * (n - 1) + 1], y, 1e-9 * delta);
+}
+
+TEST(Statics, EquilibriumOfTheLoadedBarHasNoResidualAndBalancesThePlates) {
+  // The small bar with every contact effect, held at δ = 0.05 l_p: the solve ends below
+  // force_tol (the residual recomputed from scratch), and the bar is in global equilibrium:
+  // the top plate's force equals the supports' reactions, which the residual per grain implies.
+  auto def = small_bar({"plates.driving=quasi_static", "effects.breaking=false"});
+  const auto sp = model::build_specimen(def);
+  physics::World w(sp, def);
+  w.hold_plate(0.001);
+  ASSERT_TRUE(w.solve_equilibrium(false).converged);
+  w.hold_plate(0.05);
+  const auto rep = w.solve_equilibrium(false);
+  ASSERT_TRUE(rep.converged) << rep.message;
+  EXPECT_LE(rep.residual, def.quasi_static.force_tol);
+  EXPECT_LE(w.static_residual(), def.quasi_static.force_tol);
+  EXPECT_GT(w.force_sample().f_elastic, 0.0);
+  // The pinned grain carries the net horizontal force of the frictionless plates (their corners
+  // dig in unevenly): measured 0.6 % of the plate force here. It stands in for the static
+  // friction the dynamic model has no state for; plate friction (μ = 0.3) could carry up to 30 %
+  // of the normal force. 2 % is required.
+  RecordProperty("pin_reaction_over_force", std::to_string(w.static_stats().max_pin_reaction / w.force_sample().f_elastic));
+  EXPECT_LT(w.static_stats().max_pin_reaction, 0.02 * w.force_sample().f_elastic);
+}
+
+TEST(QuasiStatic, UnbrokenBarSlopeEqualsASlowDynamicRun) {
+  // The elastic slope dF/dδ of the unbroken small bar from equilibria at δ = 0.02 … 0.12 l_p,
+  // against a dynamic run at v0 = 2×10⁻³ with a smooth start (the ramp leaves 0.2 % RMS ringing,
+  // test_validation.cpp) over the same δ. The dynamic force also carries the viscous parts
+  // (Kelvin–Voigt, contact damping, friction), of relative order v0 η / δ ≈ 2e-3 here; 1 % holds
+  // both with margin and fails for any error in the static force balance (a missing plate
+  // stiffness, a wrong contact term) of that size.
+  auto fit = [](const std::vector<double>& x, const std::vector<double>& y) {
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    const double n = static_cast<double>(x.size());
+    for (std::size_t k = 0; k < x.size(); ++k) {
+      sx += x[k];
+      sy += y[k];
+      sxx += x[k] * x[k];
+      sxy += x[k] * y[k];
+    }
+    return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  };
+  double static_slope = 0.0;
+  {
+    auto def = small_bar({"plates.driving=quasi_static", "effects.breaking=false"});
+    const auto sp = model::build_specimen(def);
+    physics::World w(sp, def);
+    std::vector<double> d, f;
+    for (double delta = 0.005; delta <= 0.1201; delta += 0.005) {
+      w.hold_plate(delta);
+      const auto rep = w.solve_equilibrium(false);
+      ASSERT_TRUE(rep.converged) << rep.message;
+      if (delta < 0.0199) continue;
+      d.push_back(delta);
+      f.push_back(w.force_sample().f_elastic);
+    }
+    static_slope = fit(d, f);
+  }
+  double dynamic_slope = 0.0;
+  {
+    auto def = small_bar({"effects.breaking=false", "run.stop_when_broken=false", "plates.ramp_time=60"});
+    const auto sp = model::build_specimen(def);
+    physics::World w(sp, def);
+    std::vector<double> d, f;
+    while (w.deflection() < 0.12) {
+      w.step();
+      const auto fs = w.force_sample();
+      if (w.step_count() % 10 == 0 && fs.deflection >= 0.02) {
+        d.push_back(fs.deflection);
+        f.push_back(fs.f_elastic + fs.f_damping);
+      }
+    }
+    dynamic_slope = fit(d, f);
+  }
+  RecordProperty("static_slope", std::to_string(static_slope));
+  RecordProperty("dynamic_slope", std::to_string(dynamic_slope));
+  EXPECT_GT(static_slope, 0.0);
+  EXPECT_NEAR(static_slope / dynamic_slope, 1.0, 0.01) << static_slope << " vs " << dynamic_slope;
+}
+
+TEST(QuasiStatic, NextBreakIsWhereTheCriterionReachesOneWithNoBeamAbove) {
+  // The driver loads the bar to its first break. There, the largest failure index is in
+  // [1, 1 + break_tol]; an equilibrium solved afresh at (1 - 2 break_tol) × that δ has every
+  // beam below 1 (so no earlier δ breaks a beam: the index rises with δ on the way there); and
+  // the linear prediction from the equilibrium at 0.9 δ* lands within 2 % of δ*.
+  auto def = small_bar({"plates.driving=quasi_static"});
+  const auto sp = model::build_specimen(def);
+  double d_star = 0.0;
+  {
+    physics::World w(sp, def);
+    physics::QuasiStaticDriver drv(w, def);
+    while (!w.finished() && !drv.in_avalanche()) drv.advance();
+    ASSERT_TRUE(drv.in_avalanche()) << w.reason();
+    const auto fm = w.max_failure();
+    EXPECT_GE(fm.value, 1.0);
+    EXPECT_LE(fm.value, 1.0 + def.quasi_static.break_tol);
+    EXPECT_EQ(w.broken_count(), 0u);
+    d_star = w.deflection();
+    w.step();  // the first step of the avalanche breaks that beam
+    ASSERT_EQ(w.events().size(), 1u);
+    EXPECT_EQ(w.events()[0].rank, fm.rank);
+  }
+  physics::World w(sp, def);
+  for (const double s : {0.25, 0.5, 0.75, 0.9}) {
+    w.hold_plate(s * d_star);
+    ASSERT_TRUE(w.solve_equilibrium(false).converged);
+  }
+  const auto dq = w.load_response();
+  const double pred = 0.9 * d_star + w.predict_break(dq, 10.0);
+  EXPECT_NEAR(pred / d_star, 1.0, 0.02);
+  w.hold_plate((1.0 - 2.0 * def.quasi_static.break_tol) * d_star);
+  ASSERT_TRUE(w.solve_equilibrium(false).converged);
+  EXPECT_LT(w.max_failure().value, 1.0);
+}
+
+TEST(QuasiStatic, RunEndsBrokenWithBalancedEnergyAndLoadingClock) {
+  // A whole quasi-static run of the small bar (bending limit): every weak-line beam breaks, the
+  // energy balance closes to 0.2 % of the plate work (the integration error of the avalanches'
+  // energy bookkeeping, as in dynamic runs), the clock is the loading time δ/v0 plus the
+  // integrated steps, and between avalanches the state is an equilibrium at rest.
+  auto def = small_bar({"plates.driving=quasi_static", "breaking.lambda_eps=100", "breaking.lambda_theta=1"});
+  const auto sp = model::build_specimen(def);
+  physics::World w(sp, def);
+  physics::QuasiStaticDriver drv(w, def);
+  std::size_t equilibria = 0;
+  while (!w.finished()) {
+    if (drv.advance() == physics::QuasiStaticDriver::Did::equilibrium && !w.finished()) {
+      ++equilibria;
+      EXPECT_EQ(w.energy().kinetic, 0.0);
+      const double clock = w.deflection() / def.plates.speed + static_cast<double>(w.step_count()) * w.dt();
+      EXPECT_NEAR(w.time(), clock, 1e-9 * clock);
+    }
+  }
+  EXPECT_EQ(w.reason(), "all weak-line beams broken");
+  EXPECT_EQ(w.broken_count(), w.breakable_count());
+  EXPECT_GE(drv.stats().avalanches, 2u);
+  EXPECT_GE(equilibria, 2 * drv.stats().avalanches - 1);
+  const auto e = w.energy();
+  EXPECT_GT(e.plate_work, 0.0);
+  EXPECT_LT(std::abs(e.residual()), 2e-3 * e.plate_work);
+  for (const auto& ev : w.events()) EXPECT_GE(ev.t, 0.0);
+}
+
+TEST(QuasiStatic, AvalanchesAreDeterministicOnOneAndTwoThreads) {
+  std::size_t n1 = 0, n2 = 0;
+  const auto h1 = qs_run_hash(1, &n1);
+  const auto h2 = qs_run_hash(2, &n2);
+  EXPECT_GT(n1, 0u);
+  EXPECT_EQ(n1, n2);
+  EXPECT_EQ(h1, h2);
+  EXPECT_EQ(h1, qs_run_hash(1));
+}
+
+TEST(QuasiStatic, DynamicStartAtTheFirstBreakConvergesToTheQuasiStaticBreak) {
+  // plates.start = first_break: the dynamic world starts at 0.9 δ* on the equilibrium, moving
+  // with v0 dq/dδ. Its first break comes late by the dynamic lag, which must shrink as v0 falls
+  // (measured on this bar: 2.8 % at v0 = 2×10⁻³) and be below 1 % at v0 = 5×10⁻⁴.
+  auto qdef = small_bar({"plates.driving=quasi_static"});
+  const auto sp = model::build_specimen(qdef);
+  physics::World probe(sp, qdef);
+  const auto st = physics::QuasiStaticDriver::first_break_state(probe, qdef, 0.9);
+  EXPECT_NEAR(st.deflection, 0.9 * st.first_break, 1e-12);
+  auto lag = [&](double v0) {
+    auto def = small_bar({"plates.speed=" + std::to_string(v0)});
+    physics::World w(sp, def);
+    w.set_positions(st.positions);
+    w.hold_plate(st.deflection);
+    w.static_residual();
+    w.book_load_advance(0.0, 0.0, st.deflection, w.force_sample().f_elastic, 0.0);
+    std::vector<double> vel = st.velocities;
+    for (double& v : vel) v *= v0 / qdef.plates.speed;
+    w.start_moving(st.deflection, vel);
+    EXPECT_NEAR(w.time(), st.deflection / v0, 1e-9 * w.time());
+    while (w.events().empty() && !w.finished()) w.step();
+    EXPECT_FALSE(w.events().empty());
+    return w.deflection() / st.first_break - 1.0;
+  };
+  const double fast = lag(2e-3), slow = lag(5e-4);
+  RecordProperty("lag_2e-3", std::to_string(fast));
+  RecordProperty("lag_5e-4", std::to_string(slow));
+  EXPECT_GT(fast, slow);
+  EXPECT_GE(slow, -1e-3);
+  EXPECT_LT(slow, 0.01);
+}
+
+TEST(QuasiStatic, BadKeysAreRefusedWithTheKeyNamed) {
+  auto expect_error = [](const std::vector<std::string>& ov, const std::string& key) {
+    try {
+      scene::parse_scene("", "scene.toml", ov);
+      ADD_FAILURE() << "accepted: " << ov.back();
+    } catch (const scene::SceneError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+      // A key from --set is named with its --set, one from the file with the file.
+      const bool from_file = ov.size() > 1;
+      if (from_file) {
+        EXPECT_NE(std::string(e.what()).find("scene.toml"), std::string::npos) << e.what();
+      }
+    }
+  };
+  expect_error({"plates.driving=slow"}, "plates.driving");
+  expect_error({"plates.driving=quasi_static", "plates.start=first_break"}, "plates.start");
+  expect_error({"quasi_static.force_tol=0"}, "quasi_static.force_tol");
+  expect_error({"quasi_static.quiet_time=50", "quasi_static.max_tail=10"}, "quasi_static.max_tail");
+  expect_error({"quasi_static.force_tol=1e-6", "quasi_static.stall_tol=1e-8"}, "quasi_static.stall_tol");
+  expect_error({"plates.start_fraction=1.5"}, "plates.start_fraction");
+}
