@@ -223,10 +223,11 @@ int cmd_run(const CommonOptions& opt) {
     const auto& q = driver->stats();
     const auto& st = world.static_stats();
     j["quasi_static"] = {{"load_advances", q.load_advances}, {"advance_solves", q.advance_solves},
-                         {"avalanches", q.avalanches}, {"restarts", q.restarts}, {"retries", q.retries}, {"tails_cut", q.tails_cut},
+                         {"avalanches", q.avalanches}, {"restarts", q.restarts}, {"retries", q.retries},
+                         {"overshoots", q.overshoots}, {"unstable_advances", q.unstable_advances}, {"max_overshoot", q.max_overshoot}, {"tails_cut", q.tails_cut},
                          {"dynamic_steps", q.dynamic_steps}, {"max_residual", q.max_residual},
                          {"solves", st.solves}, {"newton_iterations", st.iterations},
-                         {"factorizations", st.factorizations}, {"line_search_cuts", st.line_search_cuts}, {"stalled", st.stalled},
+                         {"factorizations", st.factorizations}, {"line_search_cuts", st.line_search_cuts}, {"stalled", st.stalled}, {"damped_relaxations", st.damped_relaxations},
                          {"relaxation_dissipated", st.relaxation_dissipated}, {"max_pin_reaction", st.max_pin_reaction},
                          {"seconds", {{"dynamics", q.dynamic_seconds}, {"load_advances", q.load_seconds},
                                       {"relaxations", q.relax_seconds}, {"assemble", st.assemble_seconds},

@@ -21,6 +21,15 @@ std::vector<double> lerp(const std::vector<double>& a, const std::vector<double>
 QuasiStaticDriver::QuasiStaticDriver(World& world, const scene::SceneDef& def) : w_(world), def_(def) {}
 
 bool QuasiStaticDriver::fail(const std::string& what) {
+  const std::size_t intact = w_.breakable_count() - w_.broken_count();
+  if (intact <= static_cast<std::size_t>(def_.quasi_static.end_intact)) {
+    // The weak line is cut but for a beam or two that a wedged, nearly loose pair of halves
+    // holds: the bar has failed, and the state the solver cannot find is its collapse.
+    w_.stop(fmt::format("the bar failed: {} weak-line beam(s) left intact and no equilibrium at δ = {:.6g} l_p ({})",
+                        intact, w_.deflection(), what),
+            false);
+    return false;
+  }
   w_.stop(fmt::format("{}: quasi-static driving at δ = {:.6g} l_p, t = {:.6g} τ, F = {:.4g} (peak {:.4g}), {} of {} weak-line "
                       "beams broken: {}",
                       def_.source, w_.deflection(), w_.time(), w_.force_sample().f_elastic, f_max_, w_.broken_count(),
@@ -157,15 +166,37 @@ bool QuasiStaticDriver::load_to_next_break() {
       cap = 0.5 * (d - lo.d);
       w_.set_positions(lo.q);
       w_.hold_plate(lo.d);
-      if (cap < 1e-9 * def_.specimen.cell_size) return fail("loading to the next break: " + rep.message);
       const StaticReport back = w_.solve_equilibrium(false);
       if (!back.converged) return fail("loading to the next break, back at the last equilibrium: " + back.message);
+      if (cap < 1e-6 * def_.specimen.cell_size) {
+        // No equilibrium however small the advance: the bar is unstable here (broken into
+        // pieces that a held plate cannot hold still, a mechanism). What happens next is dynamic:
+        // an avalanche from the last equilibrium with the plate just past it.
+        w_.hold_plate(lo.d + cap);
+        w_.book_load_advance(d_start, f_start, lo.d + cap, lo.f, u_start);
+        w_.advance_clock((lo.d + cap - d_start) / def_.plates.speed);
+        ++stats_.unstable_advances;
+        ++stats_.avalanches;
+        state_ = State::avalanche;
+        last_break_t_ = w_.time();
+        tail_force_ = 0.0;
+        tail_steps_ = 0;
+        return true;
+      }
       continue;
     }
     stats_.max_residual = std::max(stats_.max_residual, rep.residual);
     Point p = here();
     f_max_ = std::max(f_max_, p.f);
-    if (p.g >= 1.0 && p.g <= target_hi) {
+    // The equilibrium path can jump where a contact's crossing topology changes: then no δ
+    // puts the largest index inside the window, and the bracket closes on the jump. The break
+    // starts from the equilibrium just past it (counted as an overshoot).
+    const bool closed = bracketed && p.g > target_hi && p.d - lo.d <= 1e-9 * std::max(1.0, p.d);
+    if (closed) {
+      ++stats_.overshoots;
+      stats_.max_overshoot = std::max(stats_.max_overshoot, p.g - 1.0);
+    }
+    if ((p.g >= 1.0 && p.g <= target_hi) || closed) {
       w_.book_load_advance(d_start, f_start, p.d, p.f, u_start);
       w_.advance_clock((p.d - d_start) / def_.plates.speed);
       last_increment_ = p.d - d_start;

@@ -26,6 +26,9 @@ struct QuasiStaticStats {
   std::uint64_t advance_solves = 0;    ///< equilibrium solves in load advances (≥ 1 per advance)
   std::uint64_t avalanches = 0;        ///< dynamic episodes started by a load advance
   std::uint64_t retries = 0;           ///< load-advance solves that failed and were retried with half the advance
+  std::uint64_t unstable_advances = 0; ///< load advances that found no equilibrium however small (a mechanism): dynamics took over
+  std::uint64_t overshoots = 0;        ///< breaks started past a jump of the equilibrium path (index above the window)
+  double max_overshoot = 0.0;          ///< largest failure index - 1 of such a start
   std::uint64_t restarts = 0;          ///< relaxations that left a beam at ≥ 1 (dynamics resumed)
   std::uint64_t tails_cut = 0;         ///< avalanches ended by max_tail with kinetic energy above kinetic_tol
   std::uint64_t dynamic_steps = 0;     ///< integrated steps

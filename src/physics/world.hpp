@@ -93,7 +93,7 @@ struct FailureMax {
 
 /// Cost and counters of the equilibrium solver (summary.json "quasi_static").
 struct StaticStats {
-  std::uint64_t solves = 0, iterations = 0, factorizations = 0, line_search_cuts = 0, stalled = 0;
+  std::uint64_t solves = 0, iterations = 0, factorizations = 0, line_search_cuts = 0, stalled = 0, damped_relaxations = 0;
   double seconds = 0.0, assemble_seconds = 0.0, factor_seconds = 0.0;
   double relaxation_dissipated = 0.0;  ///< energy removed by relaxing ringing states [E_b t l_p²]
   double max_pin_reaction = 0.0;       ///< largest |horizontal force| on the pinned grain at a solve [E_b t l_p]
@@ -235,6 +235,8 @@ class World {
   };
   std::unique_ptr<Tangent, TangentDeleter> tangent_;
   void assemble_tangent();
+  void newton(StaticReport& rep, bool relaxation, double& r, int& it);
+  void damped_relaxation(std::int64_t steps, double gamma);
   void pose_vertices(std::uint32_t g, const double* q, std::vector<Vec2>& out) const;
   StaticStats static_stats_;
   [[nodiscard]] std::size_t pinned_dof() const;

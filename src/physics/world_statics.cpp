@@ -266,18 +266,12 @@ void World::assemble_tangent() {
   static_stats_.factor_seconds += seconds_since(t1);
 }
 
-StaticReport World::solve_equilibrium(bool relaxation) {
-  const auto t0 = Clock::now();
-  StaticReport rep;
+void World::newton(StaticReport& rep, bool relaxation, double& r, int& it) {
+  (void)relaxation;
   const auto& qs = def_.quasi_static;
-  // The kinetic energy left is removed by the relaxation.
-  double kin = 0.0;
-  for (std::size_t q = 0; q < 3 * n_; ++q) kin += 0.5 * vel_[q] * vel_[q] * dof_mass_[q];
-  if (relaxation) {
-    acc_energy_.dissipated += kin;
-    static_stats_.relaxation_dissipated += kin;
-  }
-  double r = static_residual();
+  rep.converged = false;
+  rep.stalled = false;
+  r = static_residual();
   std::vector<double> f_old = force_, q_old, dq(3 * n_);
   double u_old = u_beam_step_;
   auto norm2 = [&](const std::vector<double>& f) {
@@ -287,8 +281,8 @@ StaticReport World::solve_equilibrium(bool relaxation) {
     return std::sqrt(s);
   };
   double n_old = norm2(f_old);
-  int it = 0;
-  for (; it < qs.max_newton && r > qs.force_tol; ++it) {
+  const int it0 = it;
+  for (; it - it0 < qs.max_newton && r > qs.force_tol; ++it) {
     assemble_tangent();
     if (!tangent_->factorized) {
       rep.message = "the tangent stiffness could not be factorized";
@@ -332,7 +326,7 @@ StaticReport World::solve_equilibrium(bool relaxation) {
     for (std::size_t k = 0; k < 3 * n_; ++k) w += 0.5 * (f_old[k] + force_[k]) * (pos_[k] - q_old[k]);
     for (const auto& [g, f] : loads_)
       for (int c = 0; c < 3; ++c) w_ext += f[static_cast<std::size_t>(c)] * (pos_[3 * g + c] - q_old[3 * g + c]);
-    if (relaxation) {
+    {
       acc_energy_.dissipated += w;
       static_stats_.relaxation_dissipated += w;
       acc_energy_.external_work += w_ext;
@@ -356,8 +350,62 @@ StaticReport World::solve_equilibrium(bool relaxation) {
       break;
     }
   }
-  if (!std::isfinite(r) && rep.message.empty()) rep.message = "the residual force is not finite";
   rep.converged = (r <= qs.force_tol || rep.stalled) && std::isfinite(r);
+}
+
+void World::damped_relaxation(std::int64_t steps, double gamma) {
+  // The step's own phases with the plate held, a drag -γ m v on every dof, no breaking, and the
+  // clock standing still. The drag's dissipation is the solver's (relaxation_dissipated).
+  for (std::size_t k = 0; k < 3 * n_; ++k) integ_->set_dof(k, pos_[k], vel_[k]);
+  for (std::int64_t s = 0; s < steps; ++s) {
+    for (auto& ph : phases_) {
+      if (ph.name == "breaking") continue;
+      if (ph.name == "correct") {
+        double p = 0.0;
+        for (std::size_t k = 0; k < 3 * n_; ++k) {
+          force_[k] -= gamma * dof_mass_[k] * vel_[k];
+          p += gamma * dof_mass_[k] * vel_[k] * vel_[k];
+        }
+        acc_energy_.dissipated += p * ts_.dt;
+        static_stats_.relaxation_dissipated += p * ts_.dt;
+      }
+      if (ph.run == nullptr) continue;
+      (this->*ph.run)();
+    }
+  }
+}
+
+StaticReport World::solve_equilibrium(bool relaxation) {
+  const auto t0 = Clock::now();
+  StaticReport rep;
+  const auto& qs = def_.quasi_static;
+  // The kinetic energy left is removed by the relaxation.
+  double kin = 0.0;
+  for (std::size_t q = 0; q < 3 * n_; ++q) kin += 0.5 * vel_[q] * vel_[q] * dof_mass_[q];
+  if (relaxation) {
+    acc_energy_.dissipated += kin;
+    static_stats_.relaxation_dissipated += kin;
+  }
+  const EnergyReport energy_before = acc_energy_;
+  const double relaxed_before = static_stats_.relaxation_dissipated;
+  double r = 0.0;
+  int it = 0;
+  for (std::int64_t round = 0;; ++round) {
+    rep.message.clear();
+    newton(rep, relaxation, r, it);
+    if (rep.converged || round >= qs.relax_rounds || !std::isfinite(r)) break;
+    // Newton stalled far from the equilibrium: the overlap force is not smooth where a contact's
+    // crossing topology changes (a grain's corner passing a plate's or a neighbour's corner),
+    // and a state sitting on such a seam has no Newton step that descends. Damped dynamics with
+    // the existing force kernels moves it off the seam; then Newton goes on.
+    ++static_stats_.damped_relaxations;
+    damped_relaxation(qs.relax_steps, qs.relax_drag);
+  }
+  if (!relaxation) {  // a load advance is booked by book_load_advance
+    acc_energy_ = energy_before;
+    static_stats_.relaxation_dissipated = relaxed_before;
+  }
+  if (!std::isfinite(r) && rep.message.empty()) rep.message = "the residual force is not finite";
   if (!rep.converged && rep.message.empty())
     rep.message = fmt::format("no equilibrium after {} Newton iterations (residual {:.3g} > quasi_static.force_tol = {:.3g})",
                               it, r, qs.force_tol);

@@ -140,6 +140,9 @@ const std::vector<KeySpec>& key_specs() {
       // [quasi_static]
       spec("quasi_static", &S::quasi_static, "force_tol", &QuasiStaticDef::force_tol, "E_b t l_p", "equilibrium tolerance: largest force (and torque / l_p) on any grain", between(1e-15, 1e-3)),
       spec("quasi_static", &S::quasi_static, "stall_tol", &QuasiStaticDef::stall_tol, "E_b t l_p", "a solve whose Newton step no longer lowers the residual (the overlap force's normal jumps where a contact's crossing topology changes) is accepted when its residual is below this; counted as stalled in summary.json", between(1e-15, 1e-3)),
+      spec("quasi_static", &S::quasi_static, "relax_rounds", &QuasiStaticDef::relax_rounds, "-", "when Newton's method stalls above stall_tol: rounds of damped dynamics (the step's own force laws, plate held, no breaking, clock stopped) each followed by Newton again, before the run stops with an error", between(0, 1000)),
+      spec("quasi_static", &S::quasi_static, "relax_steps", &QuasiStaticDef::relax_steps, "steps", "time steps of one damped-dynamics round", between(1, 100000000)),
+      spec("quasi_static", &S::quasi_static, "relax_drag", &QuasiStaticDef::relax_drag, "1/τ", "drag rate γ of the damped-dynamics rounds (-γ m v, -γ I ω)", above(0)),
       spec("quasi_static", &S::quasi_static, "max_newton", &QuasiStaticDef::max_newton, "-", "Newton iterations per equilibrium solve before the run stops with an error", between(1, 10000)),
       spec("quasi_static", &S::quasi_static, "break_tol", &QuasiStaticDef::break_tol, "-", "the plate is advanced until the largest failure index is in [1, 1 + break_tol]", between(1e-10, 0.1)),
       spec("quasi_static", &S::quasi_static, "max_bracket", &QuasiStaticDef::max_bracket, "-", "equilibrium solves per load advance before the run stops with an error", between(2, 10000)),
@@ -148,6 +151,7 @@ const std::vector<KeySpec>& key_specs() {
       spec("quasi_static", &S::quasi_static, "max_tail", &QuasiStaticDef::max_tail, "τ", "an avalanche has died out after this long without a break, whatever its kinetic energy (≥ quiet_time)", above(0)),
       spec("quasi_static", &S::quasi_static, "max_step", &QuasiStaticDef::max_step, "l_p", "largest move of a grain in one Newton iteration (longer steps are scaled down)", above(0)),
       spec("quasi_static", &S::quasi_static, "max_increment", &QuasiStaticDef::max_increment, "l_p", "largest plate advance from one equilibrium to the next solve; a solve that fails is retried from the last equilibrium with half the advance", above(0)),
+      spec("quasi_static", &S::quasi_static, "end_intact", &QuasiStaticDef::end_intact, "beams", "the run ends as failed (not as an error) when the solver can find no equilibrium and at most this many weak-line beams are intact: the halves are wedged together by the last beam(s) under the plate, a mechanism", between(0, 1000)),
       spec("quasi_static", &S::quasi_static, "failed_force", &QuasiStaticDef::failed_force, "-", "the run ends (complete failure) when an avalanche dies out with the plate force, averaged over its quiet tail, below this fraction of the largest force so far: the pieces no longer carry the load and have no unique equilibrium", between(0, 1)),
       // [analysis]
       spec("analysis", &S::analysis, "t_corr_steps", &AnalysisDef::t_corr_steps, "Δt", "burst correlation time t_corr in time steps", above(0)),

@@ -76,14 +76,18 @@ struct PlatesDef {
 struct QuasiStaticDef {
   double force_tol = 1e-9;           ///< equilibrium: max |F|, |M|/l_p per grain ≤ this × E_b t l_p
   double stall_tol = 1e-7;           ///< a Newton solve that stalls (no descent) is accepted below this residual [E_b t l_p]
+  std::int64_t relax_rounds = 4;     ///< damped-dynamics rounds a stalled solve may take before it stops with an error
+  std::int64_t relax_steps = 2000;   ///< steps of one damped-dynamics round
+  double relax_drag = 0.1;           ///< drag rate of the damped-dynamics rounds [1/τ]
   std::int64_t max_newton = 60;      ///< Newton iterations per solve before it stops with an error
   double break_tol = 1e-4;           ///< the next break is loaded to a failure index in [1, 1 + break_tol]
-  std::int64_t max_bracket = 60;     ///< equilibrium solves per load advance before it stops with an error
+  std::int64_t max_bracket = 1000;    ///< equilibrium solves per load advance before it stops with an error
   double quiet_time = 20.0;          ///< an avalanche has died out after this long without a break [τ] ...
   double kinetic_tol = 1e-3;         ///< ... and with kinetic energy ≤ this × the beams' elastic energy
   double max_tail = 200.0;           ///< ... or, whatever the kinetic energy, after this long without a break [τ]
   double max_step = 0.05;            ///< largest move of a grain in one Newton iteration [l_p]
   double max_increment = 0.1;        ///< largest plate advance between two equilibrium solves [l_p]
+  std::int64_t end_intact = 1;       ///< the bar has failed when no equilibrium can be found with at most this many weak-line beams intact
   double failed_force = 0.02;        ///< the bar has failed when an avalanche ends with the mean plate force below this × the peak
 };
 
