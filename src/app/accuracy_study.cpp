@@ -114,7 +114,7 @@ Plan make_plan(Preset preset, const scene::SceneDef& base, const std::vector<std
     plan.families.push_back(std::move(f));
   }
 
-  // Loading speed; the reference is the slowest. t_max scales with 1/v0.
+  // Loading speed; the reference is the quasi-static limit. t_max scales with 1/v0.
   {
     Family f;
     f.knob = "loading_speed";
@@ -137,6 +137,12 @@ Plan make_plan(Preset preset, const scene::SceneDef& base, const std::vector<std
         f.reference = s;
       }
     }
+    // The v0 → 0 limit itself (plates.driving = quasi_static, docs/model.md #24) is the
+    // reference: "the slowest speed agrees with the next" does not say either is converged.
+    const std::size_t qs = b.add("quasi_static", {"plates.driving=\"quasi_static\""});
+    f.members.push_back(qs);
+    f.values.push_back("quasi-static");
+    f.reference = qs;
     plan.families.push_back(std::move(f));
   }
 

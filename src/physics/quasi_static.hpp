@@ -1,4 +1,4 @@
-// The quasi-static driver: the v0 → 0 limit of the three-point bending test (docs/model.md #27).
+// The quasi-static driver: the v0 → 0 limit of the three-point bending test (docs/model.md #24).
 //
 // Between avalanches the bar is at elastic equilibrium for the held plate displacement δ. The
 // plate is advanced straight to the δ at which the first intact weak-line beam reaches failure

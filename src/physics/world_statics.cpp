@@ -5,7 +5,7 @@
 // At rest every velocity-dependent force of the model vanishes: Kelvin–Voigt beams, normal
 // contact damping, and the stateless Haff–Werner friction (F_t ∝ v_t, capped by μ F_n; no static
 // friction). The equilibrium of the v0 → 0 limit therefore balances the beams, the overlap
-// contacts (bonded pairs and others) and the plates' overlap forces alone (docs/model.md #27).
+// contacts (bonded pairs and others) and the plates' overlap forces alone (docs/model.md #24).
 #include "physics/world.hpp"
 
 #include <Eigen/Sparse>

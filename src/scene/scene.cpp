@@ -90,7 +90,7 @@ const std::vector<KeySpec>& key_specs() {
       spec("plates", &S::plates, "speed", &PlatesDef::speed, "l_p/τ", "speed v0 of the loading plate", above(0)),
       spec("plates", &S::plates, "ramp_time", &PlatesDef::ramp_time, "τ", "the plate speed rises smoothly, v0 (1 − cos(π t/T_r))/2, over this time; 0 = at once", at_least(0)),
       spec("plates", &S::plates, "friction", &PlatesDef::friction, "-", "Coulomb coefficient between plates and grains", at_least(0)),
-      spec("plates", &S::plates, "driving", &PlatesDef::driving, "-", "speed: the top plate moves at v0, every step integrated; quasi_static: the v0 → 0 limit (equilibrium between avalanches, the plate advanced straight to the next break, avalanches integrated with the plate held; docs/model.md #27)", {}, {"speed", "quasi_static"}),
+      spec("plates", &S::plates, "driving", &PlatesDef::driving, "-", "speed: the top plate moves at v0, every step integrated; quasi_static: the v0 → 0 limit (equilibrium between avalanches, the plate advanced straight to the next break, avalanches integrated with the plate held; docs/model.md #24)", {}, {"speed", "quasi_static"}),
       spec("plates", &S::plates, "start", &PlatesDef::start, "-", "driving = speed: start from the unloaded bar (rest) or from the equilibrium at start_fraction × the first break's displacement, grains moving at v0 dq/dδ (first_break)", {}, {"rest", "first_break"}),
       spec("plates", &S::plates, "start_fraction", &PlatesDef::start_fraction, "-", "start = first_break: the starting displacement as a fraction of the first break's", {0.0, 1.0, true}),
       // [contact]

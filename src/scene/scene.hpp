@@ -63,7 +63,7 @@ struct PlatesDef {
   double friction = 0.3;             ///< μ between plates and grains
   /// "speed": the top plate moves at v0 and every step is integrated; "quasi_static": the
   /// v0 → 0 limit, equilibrium between avalanches and the plate advanced straight to the next
-  /// break (docs/model.md #27).
+  /// break (docs/model.md #24).
   std::string driving = "speed";
   /// Dynamic driving only. "rest": start from the unloaded bar; "first_break": start from the
   /// equilibrium at start_fraction × the displacement of the first break, with the grains moving
@@ -72,7 +72,7 @@ struct PlatesDef {
   double start_fraction = 0.9;       ///< of the first break's displacement, when start = "first_break"
 };
 
-/// The quasi-static driver and its equilibrium solver (docs/model.md #27, #28).
+/// The quasi-static driver and its equilibrium solver (docs/model.md #24–#28).
 struct QuasiStaticDef {
   double force_tol = 1e-9;           ///< equilibrium: max |F|, |M|/l_p per grain ≤ this × E_b t l_p
   double stall_tol = 1e-7;           ///< a Newton solve that stalls (no descent) is accepted below this residual [E_b t l_p]

@@ -205,7 +205,7 @@ TEST(AccuracyPlan, FamiliesAndReferences) {
     EXPECT_NE(ref_name(0), "base");
   }
   EXPECT_EQ(p.families[1].knob, "loading_speed");
-  EXPECT_EQ(ref_name(1), "v0_0.001");
+  EXPECT_EQ(ref_name(1), "quasi_static");  // the v0 → 0 limit, not the slowest speed
   EXPECT_EQ(p.families[2].knob, "resolution");
   EXPECT_EQ(ref_name(2), "cells_16");
   EXPECT_EQ(p.families[3].knob, "effects");
@@ -213,8 +213,13 @@ TEST(AccuracyPlan, FamiliesAndReferences) {
   EXPECT_EQ(p.families[3].members.size(), 5u);
 
   // The slow run gets a proportionally later t_max and its peak time is compared at the base speed.
-  const auto& slow = p.settings[p.families[1].reference];
-  EXPECT_NEAR(slow.speed_ratio, 1.0 / 3.0, 1e-12);
+  const auto slow_it = std::find_if(p.settings.begin(), p.settings.end(), [](const auto& st) { return st.name == "v0_0.001"; });
+  ASSERT_NE(slow_it, p.settings.end());
+  EXPECT_NEAR(slow_it->speed_ratio, 1.0 / 3.0, 1e-12);
+  // The quasi-static reference keeps the base clock (loading time δ/v0 at the base speed).
+  const auto& qs = p.settings[p.families[1].reference];
+  EXPECT_DOUBLE_EQ(qs.speed_ratio, 1.0);
+  EXPECT_EQ(scene::parse_scene(scene::to_toml(base), "base.toml", run_overrides(qs, 2, 1)).plates.driving, "quasi_static");
   // Every run's scene is valid, and the resolution run scales exactly the keys measured in cells.
   for (const auto& s : p.settings) {
     const auto d = scene::parse_scene(scene::to_toml(base), "base.toml", run_overrides(s, 2, 1));
