@@ -1,3 +1,4 @@
+#include <algorithm>
 #include "analysis/events_io.hpp"
 
 #include <fmt/format.h>
@@ -146,6 +147,7 @@ std::vector<ForceSample> read_force_csv(std::istream& in) {
     if (auto c = cell(cells, col, "deflection")) s.deflection = to_double(*c, ln);
     if (auto c = cell(cells, col, "f_elastic")) s.f_elastic = to_double(*c, ln);
     if (auto c = cell(cells, col, "f_damping")) s.f_damping = to_double(*c, ln);
+    if (auto c = cell(cells, col, "equilibrium")) s.equilibrium = to_double(*c, ln) != 0.0;
     out.push_back(s);
   });
   return out;
@@ -157,10 +159,13 @@ std::vector<ForceSample> read_force_csv(const std::string& path) {
 }
 
 void write_force_csv(std::ostream& out, const std::vector<ForceSample>& samples) {
-  out << "step,t,deflection,f_elastic,f_damping\n";
-  for (const auto& s : samples)
-    out << fmt::format("{},{:.17g},{:.17g},{:.17g},{:.17g}\n", s.step, s.t, s.deflection, s.f_elastic,
-                       s.f_damping);
+  // The equilibrium column only where a run has equilibria (the quasi-static driving).
+  const bool eq = std::any_of(samples.begin(), samples.end(), [](const ForceSample& s) { return s.equilibrium; });
+  out << "step,t,deflection,f_elastic,f_damping" << (eq ? ",equilibrium\n" : "\n");
+  for (const auto& s : samples) {
+    out << fmt::format("{},{:.17g},{:.17g},{:.17g},{:.17g}", s.step, s.t, s.deflection, s.f_elastic, s.f_damping);
+    out << (eq ? (s.equilibrium ? ",1\n" : ",0\n") : "\n");
+  }
 }
 
 void write_force_csv(const std::string& path, const std::vector<ForceSample>& samples) {

@@ -27,6 +27,26 @@ std::size_t auto_window(std::size_t n_samples) {
 
 ForcePeak force_peak(const std::vector<model::ForceSample>& samples, std::size_t w, ForceSignal signal) {
   if (samples.empty()) throw std::invalid_argument("force_peak: empty force series");
+  if (std::any_of(samples.begin(), samples.end(), [](const model::ForceSample& s) { return s.equilibrium; })) {
+    // Quasi-static driving: the loading curve is the sequence of equilibria (no ringing, so no
+    // smoothing); the avalanches' dynamic samples in between do not count (docs/model.md).
+    ForcePeak p;
+    bool first = true;
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      if (!samples[i].equilibrium) continue;
+      const double f = samples[i].f_elastic + (signal == ForceSignal::total ? samples[i].f_damping : 0.0);
+      if (first || f > p.force) {
+        p.index = i;
+        p.force = p.force_raw = f;
+        first = false;
+      }
+    }
+    p.t = samples[p.index].t;
+    p.step = samples[p.index].step;
+    p.deflection = samples[p.index].deflection;
+    p.window = 1;
+    return p;
+  }
   std::vector<double> f(samples.size());
   for (std::size_t i = 0; i < samples.size(); ++i)
     f[i] = samples[i].f_elastic + (signal == ForceSignal::total ? samples[i].f_damping : 0.0);

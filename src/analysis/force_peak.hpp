@@ -32,7 +32,9 @@ struct ForcePeak {
   std::size_t window = 1;     ///< the w used
 };
 
-/// Peak of the smoothed F(t). w = 0 means auto_window(n). The first maximum wins ties.
+/// Peak of the smoothed F(t). w = 0 means auto_window(n). The first maximum wins ties. A series
+/// with equilibrium samples (quasi-static driving) has its peak at the largest equilibrium force,
+/// unsmoothed (window 1): D(t_peak) then counts the breaks before the avalanche that starts there.
 /// Throws std::invalid_argument for an empty series.
 ForcePeak force_peak(const std::vector<model::ForceSample>& samples, std::size_t w = 0,
                      ForceSignal signal = ForceSignal::elastic);

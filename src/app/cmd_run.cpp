@@ -152,6 +152,7 @@ int cmd_run(const CommonOptions& opt) {
   const auto energy_every = static_cast<std::uint64_t>(def.output.energy_every);
   Progress progress(opt.quiet);
   force.push_back(world.force_sample());
+  force.back().equilibrium = driver != nullptr;  // the unloaded bar
   energy.push_back(world.energy());
   if (vtu) vtu->write(world.snapshot(force));
   if (frames) frames->add(world.snapshot(force));
@@ -177,7 +178,10 @@ int cmd_run(const CommonOptions& opt) {
     equilibria += eq;
     const bool eq_sample = eq && equilibria % qs_spread(def.output.vtu_frames) == 0;
     const bool step_sample = !eq && (!driver || driver->in_avalanche() || last);
-    if ((step_sample && s % force_every == 0) || eq || last) force.push_back(world.force_sample());
+    if ((step_sample && s % force_every == 0) || eq || last) {
+      force.push_back(world.force_sample());
+      force.back().equilibrium = eq && !world.finished();
+    }
     if ((step_sample && s % energy_every == 0) || eq || last) energy.push_back(world.energy());
     if (vtu && ((step_sample && s % vtu_every == 0) || (driver && eq_sample) || last))
       timed(vtu_s, [&] { vtu->write(world.snapshot(force)); });

@@ -28,6 +28,7 @@ struct ForceSample {
   double deflection = 0.0;    ///< top-plate displacement v0 t [l_p]
   double f_elastic = 0.0;     ///< vertical elastic contact force on the top plate (upward > 0)
   double f_damping = 0.0;     ///< vertical damping part
+  bool equilibrium = false;   ///< quasi-static driving: the bar at equilibrium (column `equilibrium` of force.csv)
 };
 
 }  // namespace crackle::model
