@@ -186,6 +186,7 @@ bool QuasiStaticDriver::load_to_next_break() {
       continue;
     }
     stats_.max_residual = std::max(stats_.max_residual, rep.residual);
+    cap = std::min(qs.max_increment, 2.0 * cap);  // a solve that converged lets the advance grow back
     Point p = here();
     f_max_ = std::max(f_max_, p.f);
     // The equilibrium path can jump where a contact's crossing topology changes: then no δ
