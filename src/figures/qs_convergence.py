@@ -14,7 +14,7 @@ paired difference dynamic - quasi-static over seeds with its standard error, and
 standard deviation of the quasi-static values (the scatter the differences must fall within).
 The breaking order is compared by Kendall's τ between the two sequences of ranks (1 = identical).
 Bursts: breaks closer in time than t_corr (τ) belong to one burst; t_corr = 0.133 τ (10 Δt of
-these runs) and 2 τ. Waiting times are the gaps between bursts.
+these runs) and 2 τ. Waiting times are the gaps between bursts, compared as plate travel v0 × wait.
 """
 import csv
 import json
@@ -29,6 +29,15 @@ T_CORR = (0.133, 2.0)
 def read_run(path):
     with open(os.path.join(path, "summary.json")) as f:
         s = json.load(f)
+    speed = None
+    with open(os.path.join(path, "scene.toml")) as f:
+        section = ""
+        for line in f:
+            line = line.strip()
+            if line.startswith("["):
+                section = line
+            elif section == "[plates]" and line.startswith("speed"):
+                speed = float(line.split("=")[1].split("#")[0])
     ev = []
     with open(os.path.join(path, "events.csv")) as f:
         for r in csv.DictReader(f):
@@ -43,6 +52,7 @@ def read_run(path):
         "wall": s.get("wall_time_s"),
         "steps": s.get("steps"),
         "dt": s.get("dt"),
+        "v0": speed,
     }
 
 
@@ -124,12 +134,14 @@ def observables(r):
         s, w = bursts(r["t"], tc)
         o[f"nb{tc}"] = len(s)
         o[f"smax{tc}"] = max(s) if s else 0
-        o[f"wmean{tc}"] = sum(w) / len(w) if w else None
+        # In plate travel (l_p): the loading part of a wait scales as 1/v0, and the quasi-static
+        # clock runs at the scene's v0, so waits are compared as v0 × wait.
+        o[f"wmean{tc}"] = r["v0"] * sum(w) / len(w) if w else None
     return o
 
 
 NAMES = [("D", "D(t_peak)"), ("F", "F_peak"), ("nb0.133", "bursts (0.133 τ)"), ("smax0.133", "largest burst (0.133 τ)"),
-         ("nb2.0", "bursts (2 τ)"), ("wmean2.0", "mean waiting time (2 τ) [τ]")]
+         ("nb2.0", "bursts (2 τ)"), ("wmean2.0", "mean waiting time × v0 (2 τ) [l_p]")]
 
 
 def speed_of(mode):

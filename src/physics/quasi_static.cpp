@@ -67,9 +67,7 @@ QuasiStaticDriver::Did QuasiStaticDriver::advance() {
   ++tail_steps_;
   if (w_.events().size() > seen_events_) {
     seen_events_ = w_.events().size();
-    last_break_t_ = w_.time();
-    tail_force_ = 0.0;
-    tail_steps_ = 0;
+    restart_quiet_clock();
   }
   if (w_.finished()) return Did::step;
   const auto& qs = def_.quasi_static;
@@ -105,13 +103,26 @@ void QuasiStaticDriver::end_avalanche() {
   if (w_.max_failure().value >= 1.0) {
     // The relaxed state has a beam at or above its threshold: the avalanche goes on.
     ++stats_.restarts;
-    last_break_t_ = w_.time();
-    tail_force_ = 0.0;
-    tail_steps_ = 0;
+    restart_quiet_clock();
     state_ = State::avalanche;
     return;
   }
   state_ = State::loading;
+}
+
+void QuasiStaticDriver::begin_avalanche(double d_start, double f_start, double u_start, double d, double f) {
+  w_.book_load_advance(d_start, f_start, d, f, u_start);
+  w_.advance_clock((d - d_start) / def_.plates.speed);
+  ++stats_.avalanches;
+  state_ = State::avalanche;
+  restart_quiet_clock();
+  if (def_.run.t_max > 0 && w_.time() >= def_.run.t_max) w_.stop("t_max reached", false);
+}
+
+void QuasiStaticDriver::restart_quiet_clock() {
+  last_break_t_ = w_.time();
+  tail_force_ = 0.0;
+  tail_steps_ = 0;
 }
 
 bool QuasiStaticDriver::load_to_next_break() {
@@ -173,14 +184,8 @@ bool QuasiStaticDriver::load_to_next_break() {
         // pieces that a held plate cannot hold still, a mechanism). What happens next is dynamic:
         // an avalanche from the last equilibrium with the plate just past it.
         w_.hold_plate(lo.d + cap);
-        w_.book_load_advance(d_start, f_start, lo.d + cap, lo.f, u_start);
-        w_.advance_clock((lo.d + cap - d_start) / def_.plates.speed);
         ++stats_.unstable_advances;
-        ++stats_.avalanches;
-        state_ = State::avalanche;
-        last_break_t_ = w_.time();
-        tail_force_ = 0.0;
-        tail_steps_ = 0;
+        begin_avalanche(d_start, f_start, u_start, lo.d + cap, lo.f);
         return true;
       }
       continue;
@@ -198,16 +203,9 @@ bool QuasiStaticDriver::load_to_next_break() {
       stats_.max_overshoot = std::max(stats_.max_overshoot, p.g - 1.0);
     }
     if ((p.g >= 1.0 && p.g <= target_hi) || closed) {
-      w_.book_load_advance(d_start, f_start, p.d, p.f, u_start);
-      w_.advance_clock((p.d - d_start) / def_.plates.speed);
       last_increment_ = p.d - d_start;
       ++stats_.load_advances;
-      ++stats_.avalanches;
-      state_ = State::avalanche;
-      last_break_t_ = w_.time();
-      tail_force_ = 0.0;
-      tail_steps_ = 0;
-      if (def_.run.t_max > 0 && w_.time() >= def_.run.t_max) w_.stop("t_max reached", false);
+      begin_avalanche(d_start, f_start, u_start, p.d, p.f);
       return true;
     }
     const double target = 1.0 + 0.5 * qs.break_tol;

@@ -67,6 +67,10 @@ class QuasiStaticDriver {
  private:
   enum class State { start, loading, avalanche };
   bool load_to_next_break();
+  /// Book the load advance d_start → d (forces f_start, f; beam energy u_start at d_start), advance
+  /// the clock by its loading time and start an avalanche there.
+  void begin_avalanche(double d_start, double f_start, double u_start, double d, double f);
+  void restart_quiet_clock();
   void end_avalanche();
   bool fail(const std::string& what);
 

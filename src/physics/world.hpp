@@ -237,6 +237,8 @@ class World {
   void assemble_tangent();
   void newton(StaticReport& rep, bool relaxation, double& r, int& it);
   void damped_relaxation(std::int64_t steps, double gamma);
+  /// Failure index of the beam of weak-line rank r at the positions q + s dq.
+  [[nodiscard]] double failure_along(std::size_t r, const std::vector<double>& dq, double s) const;
   void pose_vertices(std::uint32_t g, const double* q, std::vector<Vec2>& out) const;
   StaticStats static_stats_;
   [[nodiscard]] std::size_t pinned_dof() const;

@@ -472,21 +472,20 @@ FailureMax World::max_failure() const {
   return m;
 }
 
+double World::failure_along(std::size_t r, const std::vector<double>& dq, double s) const {
+  const std::uint32_t b = breakable_rank_[r], i = bi_[b], j = bj_[b];
+  const auto& be = sp_.beams[b];
+  const BeamResult st = beam_force_e0<false>({pos_[3 * i] + s * dq[3 * i], pos_[3 * i + 1] + s * dq[3 * i + 1]},
+                                             {pos_[3 * j] + s * dq[3 * j], pos_[3 * j + 1] + s * dq[3 * j + 1]},
+                                             pos_[3 * i + 2] + s * dq[3 * i + 2], pos_[3 * j + 2] + s * dq[3 * j + 2],
+                                             rest_[b], e0_[b]);
+  return failure_index(st.eps, st.theta1, st.theta2, be.eps_th, be.theta_th, def_.breaking.tension_only).value;
+}
+
 double World::failure_change(const std::vector<double>& dq) const {
   double worst = 0.0;
-  for (std::size_t r = 0; r < breakable_rank_.size(); ++r) {
-    if (rank_broken_[r]) continue;
-    const std::uint32_t b = breakable_rank_[r], i = bi_[b], j = bj_[b];
-    const auto& be = sp_.beams[b];
-    auto f = [&](double s) {
-      const BeamResult st = beam_force_e0<false>({pos_[3 * i] + s * dq[3 * i], pos_[3 * i + 1] + s * dq[3 * i + 1]},
-                                                 {pos_[3 * j] + s * dq[3 * j], pos_[3 * j + 1] + s * dq[3 * j + 1]},
-                                                 pos_[3 * i + 2] + s * dq[3 * i + 2], pos_[3 * j + 2] + s * dq[3 * j + 2],
-                                                 rest_[b], e0_[b]);
-      return failure_index(st.eps, st.theta1, st.theta2, be.eps_th, be.theta_th, def_.breaking.tension_only).value;
-    };
-    worst = std::max(worst, std::abs(f(1.0) - f(0.0)));
-  }
+  for (std::size_t r = 0; r < breakable_rank_.size(); ++r)
+    if (!rank_broken_[r]) worst = std::max(worst, std::abs(failure_along(r, dq, 1.0) - failure_along(r, dq, 0.0)));
   return worst;
 }
 
@@ -494,15 +493,7 @@ double World::predict_break(const std::vector<double>& dq, double s_max) const {
   double best = kInf;
   for (std::size_t r = 0; r < breakable_rank_.size(); ++r) {
     if (rank_broken_[r]) continue;
-    const std::uint32_t b = breakable_rank_[r], i = bi_[b], j = bj_[b];
-    const auto& be = sp_.beams[b];
-    auto f = [&](double s) {
-      const BeamResult st = beam_force_e0<false>({pos_[3 * i] + s * dq[3 * i], pos_[3 * i + 1] + s * dq[3 * i + 1]},
-                                                 {pos_[3 * j] + s * dq[3 * j], pos_[3 * j + 1] + s * dq[3 * j + 1]},
-                                                 pos_[3 * i + 2] + s * dq[3 * i + 2], pos_[3 * j + 2] + s * dq[3 * j + 2],
-                                                 rest_[b], e0_[b]);
-      return failure_index(st.eps, st.theta1, st.theta2, be.eps_th, be.theta_th, def_.breaking.tension_only).value;
-    };
+    auto f = [&](double s) { return failure_along(r, dq, s); };
     if (f(0.0) >= 1.0) return 0.0;
     const double hi_s = std::min(s_max, best);
     if (f(hi_s) < 1.0) continue;  // convex along the path: no crossing before hi_s

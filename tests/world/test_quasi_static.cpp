@@ -11,50 +11,17 @@
 #include <vector>
 
 #include "model/build.hpp"
+#include "world/test_support.hpp"
 #include "physics/quasi_static.hpp"
 #include "physics/world.hpp"
 #include "scene/scene.hpp"
 
 using namespace crackle;
 using geometry::Vec2;
+using testing_support::Fnv;
+using testing_support::square_row;
 
 namespace {
-
-/// n unit squares in a row joined by beams (as in test_validation.cpp).
-model::Specimen square_row(int n) {
-  model::Specimen sp;
-  sp.length = n;
-  sp.height = 1.0;
-  sp.cell_size = 1.0;
-  sp.weak_line_x = 0.5 * n;
-  const std::vector<Vec2> local = {{-0.5, -0.5}, {0.5, -0.5}, {0.5, 0.5}, {-0.5, 0.5}};
-  for (int g = 0; g < n; ++g) {
-    model::Grain gr;
-    gr.centroid = {g + 0.5, 0.5};
-    gr.seed = gr.centroid;
-    gr.area = 1.0;
-    gr.mass = 1.0;
-    gr.inertia = 1.0 / 6.0;
-    gr.first_vertex = static_cast<std::uint32_t>(sp.vertices.size());
-    gr.n_vertices = 4;
-    gr.on_boundary = true;
-    sp.vertices.insert(sp.vertices.end(), local.begin(), local.end());
-    sp.grains.push_back(gr);
-  }
-  for (int g = 0; g + 1 < n; ++g) {
-    model::Beam b;
-    b.i = static_cast<std::uint32_t>(g);
-    b.j = static_cast<std::uint32_t>(g + 1);
-    b.l0 = 1.0;
-    b.width = 1.0;
-    b.area = 1.0;
-    b.second_moment = 1.0 / 12.0;
-    b.edge_a = {g + 1.0, 0.0};
-    b.edge_b = {g + 1.0, 1.0};
-    sp.beams.push_back(b);
-  }
-  return sp;
-}
 
 /// The small bar of the world tests (16 × 6 l_p), with extra keys.
 scene::SceneDef small_bar(std::vector<std::string> extra) {
@@ -64,16 +31,6 @@ scene::SceneDef small_bar(std::vector<std::string> extra) {
   ov.insert(ov.end(), extra.begin(), extra.end());
   return scene::parse_scene("", "test", ov);
 }
-
-struct Fnv {
-  std::uint64_t h = 1469598103934665603ULL;
-  template <class T>
-  void add(const T& v) {
-    unsigned char b[sizeof(T)];
-    std::memcpy(b, &v, sizeof(T));
-    for (unsigned char c : b) h = (h ^ c) * 1099511628211ULL;
-  }
-};
 
 /// A quasi-static run of the small bar to its end; a hash of every event and the final state.
 std::uint64_t qs_run_hash(int threads, std::size_t* events = nullptr) {
