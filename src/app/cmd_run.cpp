@@ -102,11 +102,7 @@ int cmd_run(const CommonOptions& opt) {
     qdef.plates.driving = "quasi_static";
     physics::World probe(sp, qdef);
     const auto st = physics::QuasiStaticDriver::first_break_state(probe, qdef, def.plates.start_fraction);
-    world.set_positions(st.positions);
-    world.hold_plate(st.deflection);
-    world.static_residual();
-    world.book_load_advance(0.0, 0.0, st.deflection, world.force_sample().f_elastic, 0.0);
-    world.start_moving(st.deflection, st.velocities);
+    physics::QuasiStaticDriver::start_dynamic(world, st);
     first_break = st.first_break;
   }
   std::unique_ptr<physics::QuasiStaticDriver> driver;

@@ -250,4 +250,12 @@ QuasiStaticDriver::StartState QuasiStaticDriver::first_break_state(World& probe,
   return s;
 }
 
+void QuasiStaticDriver::start_dynamic(World& world, const StartState& st) {
+  world.set_positions(st.positions);
+  world.hold_plate(st.deflection);
+  world.static_residual();  // the plate force at the start
+  world.book_load_advance(0.0, 0.0, st.deflection, world.force_sample().f_elastic, 0.0);
+  world.start_moving(st.deflection, st.velocities);
+}
+
 }  // namespace crackle::physics

@@ -63,6 +63,10 @@ class QuasiStaticDriver {
     std::vector<double> positions, velocities;
   };
   static StartState first_break_state(World& world, const scene::SceneDef& def, double fraction);
+  /// Put a dynamic world in that state and set it going: the plate at st.deflection moving at
+  /// v0, the grains at st.positions with st.velocities, the clock at δ/v0, and the quiet loading
+  /// booked as a quasi-static load advance from rest.
+  static void start_dynamic(World& world, const StartState& st);
 
  private:
   enum class State { start, loading, avalanche };

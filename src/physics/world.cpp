@@ -247,8 +247,6 @@ World::World(const model::Specimen& sp, const scene::SceneDef& def) : sp_(sp), d
   if (def.effects.plates) pin_dof_ = pinned_dof();
 }
 
-
-
 std::vector<std::string> World::phase_names() const {
   std::vector<std::string> names;
   for (const auto& p : phases_) names.push_back(p.name);
@@ -459,6 +457,10 @@ void World::phase_move_plates() {
     plate_disp_ = plate_displacement(def_.plates, t);
     plate_speed_ = plate_velocity(def_.plates, t);
   }
+  place_plates();
+}
+
+void World::place_plates() {
   for (std::size_t p = 0; p < plates_.size(); ++p) {
     model::Plate moved = plates_[p];
     if (moved.moving) moved.centre.y() -= plate_disp_;

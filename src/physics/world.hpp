@@ -161,7 +161,6 @@ class World {
   /// Start a dynamic run from here: the plate at d, moving at v0 from now on, grains at the
   /// given velocities (flat, 3 per grain); the clock is set to d/v0.
   void start_moving(double d, const std::vector<double>& vel);
-  [[nodiscard]] bool plate_held() const { return plate_held_; }
   /// Largest failure index over the intact weak-line beams at the current positions.
   [[nodiscard]] FailureMax max_failure() const;
   /// The linear response dq/dδ of the equilibrium at the current state to the plate
@@ -205,6 +204,7 @@ class World {
   // phases
   void phase_predict();
   void phase_move_plates();
+  void place_plates();  // the plates' polygons at plate_disp_
   void phase_vertices();
   void phase_neighbors();
   void phase_forces();  // beams, contacts and sum_forces, tile by tile
@@ -235,7 +235,7 @@ class World {
   };
   std::unique_ptr<Tangent, TangentDeleter> tangent_;
   void assemble_tangent();
-  void newton(StaticReport& rep, bool relaxation, double& r, int& it);
+  void newton(StaticReport& rep, double& r, int& it);
   void damped_relaxation(std::int64_t steps, double gamma);
   /// Failure index of the beam of weak-line rank r at the positions q + s dq.
   [[nodiscard]] double failure_along(std::size_t r, const std::vector<double>& dq, double s) const;
@@ -243,7 +243,6 @@ class World {
   StaticStats static_stats_;
   [[nodiscard]] std::size_t pinned_dof() const;
   std::size_t pin_dof_ = static_cast<std::size_t>(-1);  // statics: x of one grain held (pinned_dof)
-  double pin_reaction_ = 0.0;
   /// Degrees of freedom the statics solve for: not held by fix_grain, not the pinned x.
   [[nodiscard]] bool free_dof(std::size_t k) const { return inv_mass_[k] > 0.0 && k != pin_dof_; }
   bool plate_held_ = false;

@@ -58,11 +58,7 @@ void World::hold_plate(double d) {
   moving_from_origin_ = false;
   plate_disp_ = d;
   plate_speed_ = 0.0;
-  for (std::size_t p = 0; p < plates_.size(); ++p) {
-    model::Plate moved = plates_[p];
-    if (moved.moving) moved.centre.y() -= plate_disp_;
-    plate_poly_[p] = moved.corners();
-  }
+  place_plates();
 }
 
 void World::start_moving(double d, const std::vector<double>& vel) {
@@ -135,7 +131,6 @@ double World::static_residual() {
     if (free_dof(3 * g)) r = std::max({r, std::abs(force_[3 * g]), std::abs(force_[3 * g + 1])});
     if (free_dof(3 * g + 2)) r = std::max(r, std::abs(force_[3 * g + 2]) / lp);
   }
-  pin_reaction_ = pin_dof_ < 3 * n_ ? force_[pin_dof_] : 0.0;
   return r / scale;
 }
 
@@ -266,8 +261,7 @@ void World::assemble_tangent() {
   static_stats_.factor_seconds += seconds_since(t1);
 }
 
-void World::newton(StaticReport& rep, bool relaxation, double& r, int& it) {
-  (void)relaxation;
+void World::newton(StaticReport& rep, double& r, int& it) {
   const auto& qs = def_.quasi_static;
   rep.converged = false;
   rep.stalled = false;
@@ -326,12 +320,11 @@ void World::newton(StaticReport& rep, bool relaxation, double& r, int& it) {
     for (std::size_t k = 0; k < 3 * n_; ++k) w += 0.5 * (f_old[k] + force_[k]) * (pos_[k] - q_old[k]);
     for (const auto& [g, f] : loads_)
       for (int c = 0; c < 3; ++c) w_ext += f[static_cast<std::size_t>(c)] * (pos_[3 * g + c] - q_old[3 * g + c]);
-    {
-      acc_energy_.dissipated += w;
-      static_stats_.relaxation_dissipated += w;
-      acc_energy_.external_work += w_ext;
-      acc_energy_.contact_elastic += -(w - w_ext) - (u_beam_step_ - u_old);
-    }
+    // (solve_equilibrium takes this back for a load advance.)
+    acc_energy_.dissipated += w;
+    static_stats_.relaxation_dissipated += w;
+    acc_energy_.external_work += w_ext;
+    acc_energy_.contact_elastic += -(w - w_ext) - (u_beam_step_ - u_old);
     u_old = u_beam_step_;
     f_old = force_;
     n_old = n_new;
@@ -392,7 +385,7 @@ StaticReport World::solve_equilibrium(bool relaxation) {
   int it = 0;
   for (std::int64_t round = 0;; ++round) {
     rep.message.clear();
-    newton(rep, relaxation, r, it);
+    newton(rep, r, it);
     if (rep.converged || round >= qs.relax_rounds || !std::isfinite(r)) break;
     // Newton stalled far from the equilibrium: the overlap force is not smooth where a contact's
     // crossing topology changes (a grain's corner passing a plate's or a neighbour's corner),
@@ -411,7 +404,9 @@ StaticReport World::solve_equilibrium(bool relaxation) {
                               it, r, qs.force_tol);
   rep.iterations = it;
   rep.residual = r;
-  if (rep.converged) static_stats_.max_pin_reaction = std::max(static_stats_.max_pin_reaction, std::abs(pin_reaction_));
+  // The force array holds the residual of the accepted state: on the pinned x, the pin's reaction.
+  if (rep.converged && pin_dof_ < 3 * n_)
+    static_stats_.max_pin_reaction = std::max(static_stats_.max_pin_reaction, std::abs(force_[pin_dof_]));
   for (std::size_t k = 0; k < 3 * n_; ++k) integ_->set_dof(k, pos_[k], 0.0);
   rep.seconds = seconds_since(t0);
   ++static_stats_.solves;

@@ -254,13 +254,9 @@ TEST(QuasiStatic, DynamicStartAtTheFirstBreakConvergesToTheQuasiStaticBreak) {
   auto lag = [&](double v0) {
     auto def = small_bar({"plates.speed=" + std::to_string(v0)});
     physics::World w(sp, def);
-    w.set_positions(st.positions);
-    w.hold_plate(st.deflection);
-    w.static_residual();
-    w.book_load_advance(0.0, 0.0, st.deflection, w.force_sample().f_elastic, 0.0);
-    std::vector<double> vel = st.velocities;
-    for (double& v : vel) v *= v0 / qdef.plates.speed;
-    w.start_moving(st.deflection, vel);
+    auto at_v0 = st;
+    for (double& v : at_v0.velocities) v *= v0 / qdef.plates.speed;
+    physics::QuasiStaticDriver::start_dynamic(w, at_v0);
     EXPECT_NEAR(w.time(), st.deflection / v0, 1e-9 * w.time());
     while (w.events().empty() && !w.finished()) w.step();
     EXPECT_FALSE(w.events().empty());
