@@ -94,7 +94,9 @@ struct FailureMax {
 /// Cost and counters of the equilibrium solver (summary.json "quasi_static").
 struct StaticStats {
   std::uint64_t solves = 0, iterations = 0, factorizations = 0, line_search_cuts = 0, stalled = 0, damped_relaxations = 0;
-  double seconds = 0.0, assemble_seconds = 0.0, factor_seconds = 0.0;
+  std::uint64_t krylov_iterations = 0;  ///< GMRES iterations (one tangent product and one LU back-substitution each)
+  std::uint64_t stale_factorizations = 0;  ///< re-factorizations because GMRES needed more than krylov_max iterations
+  double seconds = 0.0, assemble_seconds = 0.0, factor_seconds = 0.0, krylov_seconds = 0.0;
   double relaxation_dissipated = 0.0;  ///< energy removed by relaxing ringing states [E_b t l_p²]
   double max_pin_reaction = 0.0;       ///< largest |horizontal force| on the pinned grain at a solve [E_b t l_p]
 };
@@ -235,6 +237,10 @@ class World {
   };
   std::unique_ptr<Tangent, TangentDeleter> tangent_;
   void assemble_tangent();
+  /// Solves K x = b for the tangent K = -∂F/∂q at pos_, whose forces are f0 (quasi_static.linear_solver).
+  bool solve_tangent(const Eigen::VectorXd& b, const std::vector<double>& f0, Eigen::VectorXd& x);
+  bool gmres(const Eigen::VectorXd& b, const std::vector<double>& f0, Eigen::VectorXd& x);
+  void tangent_times(const Eigen::VectorXd& v, const std::vector<double>& f0, Eigen::VectorXd& out);
   void newton(StaticReport& rep, double& r, int& it);
   void damped_relaxation(std::int64_t steps, double gamma);
   /// Failure index of the beam of weak-line rank r at the positions q + s dq.

@@ -32,6 +32,7 @@ struct World::Tangent {
   Eigen::SparseLU<Mat, Eigen::COLAMDOrdering<int>> lu;
   std::vector<Eigen::Triplet<double>> trip;
   bool factorized = false;
+  bool stale = false;  // gmres: the last solve took more than krylov_refresh iterations
   Eigen::Index pattern_nnz = -1;  // nnz of the last analysed pattern (re-analysed when it changes)
 };
 
@@ -261,6 +262,127 @@ void World::assemble_tangent() {
   static_stats_.factor_seconds += seconds_since(t1);
 }
 
+void World::tangent_times(const Eigen::VectorXd& v, const std::vector<double>& f0, Eigen::VectorXd& out) {
+  // K v = -∂F/∂q · v by a forward difference of the force laws along v, scaled so that no grain
+  // moves by more than 1e-6 l_p: the same step as the assembled tangent's, ~1e-6 relative error
+  // in K v (truncation) and ~1e-8 (round-off of coordinates O(L)). Held dofs are identity rows,
+  // as in the assembled tangent. The state (positions, forces, the step's beam energy) is restored.
+  const double lp = sp_.cell_size;
+  double vmax = 0.0;
+  for (std::size_t g = 0; g < n_; ++g) {
+    const auto k = static_cast<Eigen::Index>(3 * g);
+    vmax = std::max({vmax, std::abs(v[k]), std::abs(v[k + 1]), std::abs(v[k + 2]) * radius_[g]});
+  }
+  out.resize(v.size());
+  if (!(vmax > 0.0)) {
+    out.setZero();
+    return;
+  }
+  const double h = 1e-6 * lp / vmax;
+  const std::vector<double> q0 = pos_;
+  const double u0 = u_beam_step_, fel0 = f_el_, fdamp0 = f_damp_;
+  for (std::size_t k = 0; k < 3 * n_; ++k)
+    if (free_dof(k)) pos_[k] += h * v[static_cast<Eigen::Index>(k)];
+  static_residual();
+  for (std::size_t k = 0; k < 3 * n_; ++k) {
+    const auto e = static_cast<Eigen::Index>(k);
+    out[e] = free_dof(k) ? -(force_[k] - f0[k]) / h : v[e];
+  }
+  pos_ = q0;
+  force_ = f0;
+  u_beam_step_ = u0;
+  f_el_ = fel0;
+  f_damp_ = fdamp0;
+}
+
+bool World::gmres(const Eigen::VectorXd& b, const std::vector<double>& f0, Eigen::VectorXd& x) {
+  // Right-preconditioned GMRES (Saad & Schultz 1986) from x = 0, modified Gram–Schmidt and Givens
+  // rotations: K M⁻¹ u = b, x = M⁻¹ u, with M the last LU-factorized tangent. A tangent that
+  // changed by a few broken beams or contacts differs from M by a low-rank term, so GMRES needs
+  // about that rank of iterations more than the one of an exact M.
+  const auto t0 = Clock::now();
+  const auto m = static_cast<int>(def_.quasi_static.krylov_max);
+  const double beta = b.norm();
+  x = Eigen::VectorXd::Zero(b.size());
+  if (!(beta > 0.0)) return true;
+  const double goal = def_.quasi_static.krylov_tol * beta;
+  std::vector<Eigen::VectorXd> V;
+  V.reserve(static_cast<std::size_t>(m) + 1);
+  V.push_back(b / beta);
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(m + 1, m);
+  Eigen::VectorXd cs = Eigen::VectorXd::Zero(m), sn = Eigen::VectorXd::Zero(m), g = Eigen::VectorXd::Zero(m + 1);
+  g[0] = beta;
+  Eigen::VectorXd z, w;
+  int k = 0;
+  bool done = false;
+  const std::uint64_t it0 = static_stats_.krylov_iterations;
+  for (int j = 0; j < m && !done; ++j) {
+    z = tangent_->lu.solve(V[static_cast<std::size_t>(j)]);
+    tangent_times(z, f0, w);
+    ++static_stats_.krylov_iterations;
+    for (int i = 0; i <= j; ++i) {
+      H(i, j) = w.dot(V[static_cast<std::size_t>(i)]);
+      w -= H(i, j) * V[static_cast<std::size_t>(i)];
+    }
+    H(j + 1, j) = w.norm();
+    if (!std::isfinite(H(j + 1, j))) break;
+    for (int i = 0; i < j; ++i) {
+      const double a = H(i, j), c = H(i + 1, j);
+      H(i, j) = cs[i] * a + sn[i] * c;
+      H(i + 1, j) = -sn[i] * a + cs[i] * c;
+    }
+    const double den = std::hypot(H(j, j), H(j + 1, j));
+    if (!(den > 0.0)) break;
+    const double hj1 = H(j + 1, j);
+    cs[j] = H(j, j) / den;
+    sn[j] = hj1 / den;
+    H(j, j) = den;
+    H(j + 1, j) = 0.0;
+    g[j + 1] = -sn[j] * g[j];
+    g[j] = cs[j] * g[j];
+    k = j + 1;
+    done = std::abs(g[j + 1]) <= goal || !(hj1 > 0.0);  // converged, or the Krylov space is invariant
+    if (!done) V.push_back(w / hj1);
+  }
+  bool ok = done;
+  if (k > 0) {
+    const Eigen::VectorXd y = H.topLeftCorner(k, k).triangularView<Eigen::Upper>().solve(g.head(k));
+    Eigen::VectorXd u = Eigen::VectorXd::Zero(b.size());
+    for (int i = 0; i < k; ++i) u += y[i] * V[static_cast<std::size_t>(i)];
+    x = tangent_->lu.solve(u);
+    ok = ok && x.allFinite();
+  }
+  tangent_->stale = static_stats_.krylov_iterations - it0 > static_cast<std::uint64_t>(def_.quasi_static.krylov_refresh);
+  static_stats_.krylov_seconds += seconds_since(t0);
+  return ok;
+}
+
+bool World::solve_tangent(const Eigen::VectorXd& b, const std::vector<double>& f0, Eigen::VectorXd& x) {
+  auto factorize_here = [&] {
+    const std::vector<double> f = force_;
+    static_residual();  // neighbour lists and plate pairs of this state (the forces are f0 again)
+    force_ = f;
+    assemble_tangent();
+    return tangent_->factorized;
+  };
+  if (def_.quasi_static.linear_solver == "lu") {
+    if (!factorize_here()) return false;
+    x = tangent_->lu.solve(b);
+    return true;
+  }
+  if (!tangent_ || !tangent_->factorized || tangent_->stale) {
+    if (!factorize_here()) return false;
+  }
+  if (gmres(b, f0, x)) return true;
+  // The preconditioner is stale (many beams broke or contacts changed since it was factorized):
+  // factorize the tangent here and solve again; its LU solve alone is the "lu" solver's step.
+  ++static_stats_.stale_factorizations;
+  if (!factorize_here()) return false;
+  if (gmres(b, f0, x)) return true;
+  x = tangent_->lu.solve(b);
+  return x.allFinite();
+}
+
 void World::newton(StaticReport& rep, double& r, int& it) {
   const auto& qs = def_.quasi_static;
   rep.converged = false;
@@ -277,14 +399,12 @@ void World::newton(StaticReport& rep, double& r, int& it) {
   double n_old = norm2(f_old);
   const int it0 = it;
   for (; it - it0 < qs.max_newton && r > qs.force_tol; ++it) {
-    assemble_tangent();
-    if (!tangent_->factorized) {
+    Eigen::VectorXd rhs(static_cast<Eigen::Index>(3 * n_)), x;
+    for (std::size_t k = 0; k < 3 * n_; ++k) rhs[static_cast<Eigen::Index>(k)] = free_dof(k) ? f_old[k] : 0.0;
+    if (!solve_tangent(rhs, f_old, x)) {
       rep.message = "the tangent stiffness could not be factorized";
       break;
     }
-    Eigen::VectorXd rhs(static_cast<Eigen::Index>(3 * n_));
-    for (std::size_t k = 0; k < 3 * n_; ++k) rhs[static_cast<Eigen::Index>(k)] = free_dof(k) ? f_old[k] : 0.0;
-    const Eigen::VectorXd x = tangent_->lu.solve(rhs);
     double move = 0.0;
     for (std::size_t g = 0; g < n_; ++g) {
       const double dx = x[static_cast<Eigen::Index>(3 * g)], dy = x[static_cast<Eigen::Index>(3 * g + 1)];
@@ -419,8 +539,7 @@ std::vector<double> World::load_response() {
   std::vector<double> dq(3 * n_, 0.0);
   if (!def_.effects.plates) return dq;
   static_residual();  // neighbour lists and plate pairs for this state
-  assemble_tangent();
-  if (!tangent_->factorized) return dq;
+  const std::vector<double> f0 = force_;
   // ∂F/∂δ: the top plate's overlap forces on the grains, by central differences in δ.
   const double h = 1e-6 * sp_.cell_size;
   Eigen::VectorXd rhs = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * n_));
@@ -445,7 +564,8 @@ std::vector<double> World::load_response() {
     for (int c = 0; c < 3; ++c)
       if (free_dof(3 * g + c)) rhs[static_cast<Eigen::Index>(3 * g + c)] += (f[0][c] - f[1][c]) / (2.0 * h);
   }
-  const Eigen::VectorXd x = tangent_->lu.solve(rhs);
+  Eigen::VectorXd x;
+  if (!solve_tangent(rhs, f0, x)) return dq;
   for (std::size_t k = 0; k < 3 * n_; ++k) dq[k] = std::isfinite(x[static_cast<Eigen::Index>(k)]) ? x[static_cast<Eigen::Index>(k)] : 0.0;
   return dq;
 }

@@ -153,6 +153,10 @@ const std::vector<KeySpec>& key_specs() {
       spec("quasi_static", &S::quasi_static, "max_increment", &QuasiStaticDef::max_increment, "l_p", "largest plate advance from one equilibrium to the next solve; a solve that fails is retried from the last equilibrium with half the advance", above(0)),
       spec("quasi_static", &S::quasi_static, "end_intact", &QuasiStaticDef::end_intact, "beams", "the run ends as failed (not as an error) when the solver can find no equilibrium and at most this many weak-line beams are intact: the halves are wedged together by the last beam(s) under the plate, a mechanism", between(0, 1000)),
       spec("quasi_static", &S::quasi_static, "failed_force", &QuasiStaticDef::failed_force, "-", "the run ends (complete failure) when an avalanche dies out with the plate force, averaged over its quiet tail, below this fraction of the largest force so far: the pieces no longer carry the load and have no unique equilibrium", between(0, 1)),
+      spec("quasi_static", &S::quasi_static, "linear_solver", &QuasiStaticDef::linear_solver, "-", "Newton's linear solves: lu factorizes the finite-difference tangent at every iteration (sparse LU); gmres solves with the exact tangent applied matrix-free (a directional difference of the force laws) by GMRES, preconditioned by the last LU factorization, re-factorized only when GMRES needs more than krylov_max iterations (docs/model.md #29)", {}, {"lu", "gmres"}),
+      spec("quasi_static", &S::quasi_static, "krylov_tol", &QuasiStaticDef::krylov_tol, "-", "gmres: a linear solve ends when its residual is this fraction of the right-hand side's", between(1e-12, 0.1)),
+      spec("quasi_static", &S::quasi_static, "krylov_max", &QuasiStaticDef::krylov_max, "-", "gmres: iterations of one linear solve before the tangent is re-factorized at the current state and the solve is repeated", between(1, 1000)),
+      spec("quasi_static", &S::quasi_static, "krylov_refresh", &QuasiStaticDef::krylov_refresh, "-", "gmres: a linear solve that needed more iterations than this has a stale preconditioner; the tangent is factorized anew before the next solve (≤ krylov_max)", between(1, 1000)),
       // [analysis]
       spec("analysis", &S::analysis, "t_corr_steps", &AnalysisDef::t_corr_steps, "Δt", "burst correlation time t_corr in time steps", above(0)),
       spec("analysis", &S::analysis, "t_corr", &AnalysisDef::t_corr, "τ", "burst correlation time in τ; > 0 replaces t_corr_steps × Δt", at_least(0)),
@@ -289,6 +293,8 @@ void validate(const SceneDef& d, const std::string& file) {
   if (d.render.height % 2 != 0) throw fail("render.height", "expected an even number of pixels (H.264)");
   if (d.quasi_static.stall_tol < d.quasi_static.force_tol)
     throw fail("quasi_static.stall_tol", "expected stall_tol ≥ force_tol");
+  if (d.quasi_static.krylov_refresh > d.quasi_static.krylov_max)
+    throw fail("quasi_static.krylov_refresh", "expected krylov_refresh ≤ krylov_max");
   if (d.quasi_static.max_tail < d.quasi_static.quiet_time)
     throw fail("quasi_static.max_tail", "expected max_tail ≥ quiet_time");
   if (d.plates.driving == "quasi_static" && d.plates.start != "rest")

@@ -89,6 +89,10 @@ struct QuasiStaticDef {
   double max_increment = 0.1;        ///< largest plate advance between two equilibrium solves [l_p]
   std::int64_t end_intact = 1;       ///< the bar has failed when no equilibrium can be found with at most this many weak-line beams intact
   double failed_force = 0.02;        ///< the bar has failed when an avalanche ends with the mean plate force below this × the peak
+  std::string linear_solver = "gmres";  ///< Newton's linear solves: "lu" (factorize the tangent every iteration) or "gmres" (Jacobian-free, the last LU as preconditioner)
+  double krylov_tol = 1e-6;          ///< gmres: relative residual of one linear solve
+  std::int64_t krylov_max = 40;      ///< gmres: iterations before the tangent is re-factorized at the current state
+  std::int64_t krylov_refresh = 10;  ///< gmres: a solve that took more iterations than this re-factorizes before the next solve
 };
 
 struct ContactDef {

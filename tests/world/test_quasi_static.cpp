@@ -290,4 +290,66 @@ TEST(QuasiStatic, BadKeysAreRefusedWithTheKeyNamed) {
   expect_error({"quasi_static.quiet_time=50", "quasi_static.max_tail=10"}, "quasi_static.max_tail");
   expect_error({"quasi_static.force_tol=1e-6", "quasi_static.stall_tol=1e-8"}, "quasi_static.stall_tol");
   expect_error({"plates.start_fraction=1.5"}, "plates.start_fraction");
+  expect_error({"quasi_static.linear_solver=cg"}, "quasi_static.linear_solver");
+  expect_error({"quasi_static.krylov_max=5", "quasi_static.krylov_refresh=8"}, "quasi_static.krylov_refresh");
+}
+
+TEST(Statics, KrylovAndLuSolversReachTheSameEquilibria) {
+  // quasi_static.linear_solver: "gmres" (the tangent applied matrix-free, preconditioned by an
+  // older LU factorization) and "lu" (factorized at every Newton iteration) solve the same
+  // equations: the equilibria at a sequence of plate displacements agree to what force_tol
+  // allows (a residual of 1e-9 E t l_p on a bar of stiffness ~1 E t moves grains by ~1e-9 l_p;
+  // 1e-7 l_p is required), the residuals are below force_tol, and gmres re-uses its factorization
+  // (fewer factorizations than Newton iterations), which is what it is for.
+  auto run = [](const std::string& solver, physics::StaticStats& st) {
+    auto def = small_bar({"plates.driving=quasi_static", "effects.breaking=false", "quasi_static.linear_solver=" + solver});
+    const auto sp = model::build_specimen(def);
+    physics::World w(sp, def);
+    std::vector<double> out;
+    for (double delta = 0.005; delta <= 0.1001; delta += 0.005) {
+      w.hold_plate(delta);
+      const auto rep = w.solve_equilibrium(false);
+      EXPECT_TRUE(rep.converged) << solver << ": " << rep.message;
+      EXPECT_LE(w.static_residual(), def.quasi_static.force_tol) << solver;
+      out.insert(out.end(), w.positions().begin(), w.positions().end());
+    }
+    st = w.static_stats();
+    return out;
+  };
+  physics::StaticStats lu, kr;
+  const auto a = run("lu", lu), b = run("gmres", kr);
+  ASSERT_EQ(a.size(), b.size());
+  double worst = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) worst = std::max(worst, std::abs(a[k] - b[k]));
+  RecordProperty("max_position_difference", std::to_string(worst));
+  EXPECT_LT(worst, 1e-7);
+  EXPECT_EQ(lu.krylov_iterations, 0u);
+  EXPECT_GT(kr.krylov_iterations, 0u);
+  EXPECT_EQ(lu.factorizations, lu.iterations);
+  EXPECT_LT(kr.factorizations, kr.iterations / 2);
+}
+
+TEST(QuasiStatic, KrylovAndLuSolversBreakTheSameBeamsAtTheSameLoads) {
+  // A whole quasi-static run of the small bar with either linear solver: the same beams break in
+  // the same order, at event times (δ/v0 plus the integrated steps) equal to break_tol relative.
+  // Each break is loaded to a failure index anywhere in [1, 1 + break_tol], and the index grows
+  // ∝ δ (rotation term) to ∝ δ² (strain term), so two brackets of the same path may land up to
+  // break_tol apart in δ (measured: 5e-5 for the first break, ≤ 5e-6 for the others).
+  auto events = [](const std::string& solver) {
+    auto def = small_bar({"plates.driving=quasi_static", "breaking.m=2", "breaking.lambda_eps=100",
+                          "breaking.lambda_theta=1", "quasi_static.linear_solver=" + solver});
+    const auto sp = model::build_specimen(def);
+    physics::World w(sp, def);
+    physics::QuasiStaticDriver drv(w, def);
+    while (!w.finished()) drv.advance();
+    EXPECT_FALSE(w.unstable()) << w.reason();
+    return w.events();
+  };
+  const auto a = events("lu"), b = events("gmres");
+  ASSERT_GT(a.size(), 2u);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a[k].beam, b[k].beam) << "event " << k;
+    EXPECT_NEAR(a[k].t / b[k].t, 1.0, 1e-4) << "event " << k;
+  }
 }
