@@ -663,6 +663,7 @@ RunData load_run(const fs::path& dir, const fs::path& root, std::size_t curve_po
   r.signature = scene_signature(def);
   r.v0 = def.plates.speed;
   r.scheme = def.integrator.scheme;
+  r.driving = def.plates.driving;
   r.L = def.specimen.length;
   r.L_c = def.specimen.height;
   const json s = read_json(dir / "summary.json");
@@ -1399,7 +1400,8 @@ json run_pipeline(const std::vector<RunData>& runs, const PipelineOptions& opt, 
       Nsum += static_cast<double>(r.N);
       L += r.L;
       Lc += r.L_c;
-      v0s.insert(fmt::format("{:g}", r.v0));
+      // Quasi-static runs have v0 → 0; their plates.speed only sets the loading clock.
+      v0s.insert(r.driving == "quasi_static" ? fmt::format("0 (quasi-static, clock {:g})", r.v0) : fmt::format("{:g}", r.v0));
       schemes.insert(r.scheme);
       if (r.profile.taken) fpz.push_back(r.fpz_at_profile / static_cast<double>(r.N));
     }

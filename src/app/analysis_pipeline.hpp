@@ -48,6 +48,7 @@ struct RunData {
   std::size_t N = 0;                     ///< weak-line beams
   double L = 0.0, L_c = 0.0, v0 = 0.0, dt = 0.0, t_corr = 0.0;
   std::string scheme;
+  std::string driving;  ///< plates.driving: "speed" or "quasi_static"
   std::uint64_t steps = 0;
   std::size_t breaks = 0;
   long multi_break_steps = 0;            ///< steps with > 1 break (from events.csv)
