@@ -206,9 +206,12 @@ Specimen build_specimen(const scene::SceneDef& scene) {
   const auto eps = weibull_samples(sp.threshold_seed, kEpsStream, br.lambda_eps, br.m, sp.breakable.size());
   const auto th = weibull_samples(sp.threshold_seed, kThetaStream, br.lambda_theta * unit, br.m,
                                   sp.breakable.size());
+  // Without disorder every beam breaks at the distribution's mean, λ Γ(1 + 1/m).
+  const bool none = br.disorder == "none";
+  const double mean = std::tgamma(1.0 + 1.0 / br.m);
   for (std::size_t k = 0; k < sp.breakable.size(); ++k) {
-    sp.beams[sp.breakable[k]].eps_th = eps[k];
-    sp.beams[sp.breakable[k]].theta_th = th[k];
+    sp.beams[sp.breakable[k]].eps_th = none ? br.lambda_eps * mean : eps[k];
+    sp.beams[sp.breakable[k]].theta_th = none ? br.lambda_theta * unit * mean : th[k];
   }
 
   // Plates: supports under the bar ends, the loading plate on top, all touching with zero

@@ -511,8 +511,10 @@ StaticReport World::solve_equilibrium(bool relaxation) {
     // crossing topology changes (a grain's corner passing a plate's or a neighbour's corner),
     // and a state sitting on such a seam has no Newton step that descends. Damped dynamics with
     // the existing force kernels moves it off the seam; then Newton goes on.
+    // Each round twice as long as the one before: a state far from its equilibrium (a post-peak
+    // bar whose halves still ring) needs more than one short round, one on a seam needs little.
     ++static_stats_.damped_relaxations;
-    damped_relaxation(qs.relax_steps, qs.relax_drag);
+    damped_relaxation(qs.relax_steps << std::min<std::int64_t>(round, 20), qs.relax_drag);
   }
   if (!relaxation) {  // a load advance is booked by book_load_advance
     acc_energy_ = energy_before;

@@ -83,6 +83,7 @@ const std::vector<KeySpec>& key_specs() {
       spec("breaking", &S::breaking, "seed", &BreakingDef::seed, "-", "threshold seed, separate from the tessellation seed", at_least(0)),
       spec("breaking", &S::breaking, "theta_unit", &BreakingDef::theta_unit, "-", "unit of lambda_theta", {}, {"degree", "radian"}),
       spec("breaking", &S::breaking, "tension_only", &BreakingDef::tension_only, "-", "use max(ε, 0) in the breaking rule: compression alone never breaks a beam"),
+      spec("breaking", &S::breaking, "disorder", &BreakingDef::disorder, "-", "weibull: thresholds drawn from Weibull(λ, m); none: every weak-line beam at the Weibull mean λ Γ(1 + 1/m), no disorder (a control: the statistics checks of .ci/figures must fail on it)", {}, {"weibull", "none"}),
       // [plates]
       spec("plates", &S::plates, "side", &PlatesDef::side, "l_p", "side S of the three square plates", above(0)),
       spec("plates", &S::plates, "support_inset", &PlatesDef::support_inset, "l_p", "support plate centres at x = inset and x = L - inset", at_least(0)),
@@ -140,8 +141,8 @@ const std::vector<KeySpec>& key_specs() {
       // [quasi_static]
       spec("quasi_static", &S::quasi_static, "force_tol", &QuasiStaticDef::force_tol, "E_b t l_p", "equilibrium tolerance: largest force (and torque / l_p) on any grain", between(1e-15, 1e-3)),
       spec("quasi_static", &S::quasi_static, "stall_tol", &QuasiStaticDef::stall_tol, "E_b t l_p", "a solve whose Newton step no longer lowers the residual (the overlap force's normal jumps where a contact's crossing topology changes) is accepted when its residual is below this; counted as stalled in summary.json", between(1e-15, 1e-3)),
-      spec("quasi_static", &S::quasi_static, "relax_rounds", &QuasiStaticDef::relax_rounds, "-", "when Newton's method stalls above stall_tol: rounds of damped dynamics (the step's own force laws, plate held, no breaking, clock stopped) each followed by Newton again, before the run stops with an error", between(0, 1000)),
-      spec("quasi_static", &S::quasi_static, "relax_steps", &QuasiStaticDef::relax_steps, "steps", "time steps of one damped-dynamics round", between(1, 100000000)),
+      spec("quasi_static", &S::quasi_static, "relax_rounds", &QuasiStaticDef::relax_rounds, "-", "when Newton's method stalls above stall_tol: rounds of damped dynamics (the step's own force laws, plate held, no breaking, clock stopped), each twice as long as the one before and followed by Newton again, before the run stops with an error", between(0, 20)),
+      spec("quasi_static", &S::quasi_static, "relax_steps", &QuasiStaticDef::relax_steps, "steps", "time steps of the first damped-dynamics round (doubled every round)", between(1, 100000000)),
       spec("quasi_static", &S::quasi_static, "relax_drag", &QuasiStaticDef::relax_drag, "1/τ", "drag rate γ of the damped-dynamics rounds (-γ m v, -γ I ω)", above(0)),
       spec("quasi_static", &S::quasi_static, "max_newton", &QuasiStaticDef::max_newton, "-", "Newton iterations per equilibrium solve before the run stops with an error", between(1, 10000)),
       spec("quasi_static", &S::quasi_static, "break_tol", &QuasiStaticDef::break_tol, "-", "the plate is advanced until the largest failure index is in [1, 1 + break_tol]", between(1e-10, 0.1)),

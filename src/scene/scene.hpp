@@ -52,6 +52,7 @@ struct BreakingDef {
   std::int64_t seed = 1;             ///< threshold seed (separate from the tessellation)
   std::string theta_unit = "degree"; ///< "degree" | "radian"
   bool tension_only = true;          ///< use max(ε, 0) in the rule (compression never breaks)
+  std::string disorder = "weibull";  ///< "weibull" | "none" (every threshold at the Weibull mean: a control)
 };
 
 struct PlatesDef {
@@ -76,7 +77,7 @@ struct PlatesDef {
 struct QuasiStaticDef {
   double force_tol = 1e-9;           ///< equilibrium: max |F|, |M|/l_p per grain ≤ this × E_b t l_p
   double stall_tol = 1e-7;           ///< a Newton solve that stalls (no descent) is accepted below this residual [E_b t l_p]
-  std::int64_t relax_rounds = 4;     ///< damped-dynamics rounds a stalled solve may take before it stops with an error
+  std::int64_t relax_rounds = 6;     ///< damped-dynamics rounds (each twice as long as the last) a stalled solve may take before it stops with an error
   std::int64_t relax_steps = 2000;   ///< steps of one damped-dynamics round
   double relax_drag = 0.1;           ///< drag rate of the damped-dynamics rounds [1/τ]
   std::int64_t max_newton = 60;      ///< Newton iterations per solve before it stops with an error

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <map>
 
 #include "model/build.hpp"
@@ -112,6 +113,27 @@ TEST(Specimen, ThresholdSeedIndependentOfStructure) {
   ASSERT_EQ(sa.beams.size(), sb.beams.size());
   for (std::size_t k = 0; k < sa.beams.size(); ++k) EXPECT_EQ(sa.beams[k].l0, sb.beams[k].l0);
   EXPECT_NE(sa.beams[sa.breakable[0]].eps_th, sb.beams[sb.breakable[0]].eps_th);
+}
+
+TEST(Specimen, NoDisorderPutsEveryThresholdAtTheWeibullMean) {
+  // breaking.disorder = "none": the control of the statistics checks. The mean of Weibull(λ, m)
+  // is λ Γ(1 + 1/m); m = 2: Γ(1.5) = √π / 2. The sample mean of the drawn thresholds of the same
+  // bar is that mean within its standard error (≈ 0.52 λ / √N for m = 2), which checks both sides.
+  auto a = small_scene();
+  a.breaking.m = 2.0;
+  auto b = a;
+  b.breaking.disorder = "none";
+  const auto sa = model::build_specimen(a), sb = model::build_specimen(b);
+  const double mean_eps = a.breaking.lambda_eps * std::sqrt(std::numbers::pi) / 2.0;
+  double sum = 0.0;
+  for (const auto k : sb.breakable) {
+    EXPECT_DOUBLE_EQ(sb.beams[k].eps_th, mean_eps);
+    EXPECT_DOUBLE_EQ(sb.beams[k].theta_th, a.breaking.lambda_theta * std::numbers::pi / 180.0 * std::sqrt(std::numbers::pi) / 2.0);
+  }
+  for (const auto k : sa.breakable) sum += sa.beams[k].eps_th;
+  const double n = static_cast<double>(sa.breakable.size());
+  ASSERT_GT(n, 10.0);
+  EXPECT_NEAR(sum / n, mean_eps, 3.0 * 0.523 * a.breaking.lambda_eps / std::sqrt(n));
 }
 
 namespace {
