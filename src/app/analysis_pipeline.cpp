@@ -650,7 +650,7 @@ std::vector<fs::path> find_run_dirs(const fs::path& root, const fs::path& exclud
   return out;
 }
 
-RunData load_run(const fs::path& dir, const fs::path& root, std::size_t curve_points) {
+RunData load_run(const fs::path& dir, const fs::path& root, std::size_t curve_points, double t_corr) {
   RunData r;
   r.dir = dir;
   r.rel = fs::relative(dir, root).generic_string();
@@ -675,7 +675,7 @@ RunData load_run(const fs::path& dir, const fs::path& root, std::size_t curve_po
   r.dt = s["dt"].get<double>();
   r.steps = s.value("steps", std::uint64_t{0});
   r.multi_break_steps_summary = s.contains("multi_break_steps") ? s["multi_break_steps"].get<long>() : -1;
-  r.t_corr = def.analysis.t_corr > 0.0 ? def.analysis.t_corr : def.analysis.t_corr_steps * r.dt;
+  r.t_corr = t_corr > 0.0 ? t_corr : def.analysis.t_corr > 0.0 ? def.analysis.t_corr : def.analysis.t_corr_steps * r.dt;
   if (r.N == 0) throw std::runtime_error(dir.string() + ": no weak-line beams");
 
   const auto ev = an::time_ordered(an::read_events_csv((dir / "events.csv").string()));

@@ -31,6 +31,7 @@ struct PipelineOptions {
   bool t_min_at_mode = true;             ///< ... and T ≥ the modal log bin of the pooled sample
   unsigned threads = 0;                  ///< bootstrap threads; 0 = all cores
   std::size_t curve_points = 4000;       ///< force curves are thinned to at most this many samples
+  double t_corr = 0.0;                   ///< burst correlation time [τ] for every run; 0 = each run's analysis.t_corr / t_corr_steps
   bool quiet = false;
 };
 
@@ -78,7 +79,8 @@ std::vector<std::filesystem::path> find_run_dirs(const std::filesystem::path& ro
                                                  const std::filesystem::path& exclude = {});
 
 /// Reads one run folder (scene through scene::load_scene) and reduces it to samples.
-RunData load_run(const std::filesystem::path& dir, const std::filesystem::path& root, std::size_t curve_points = 4000);
+RunData load_run(const std::filesystem::path& dir, const std::filesystem::path& root, std::size_t curve_points = 4000,
+                 double t_corr = 0.0);
 
 /// Pools the runs per (limit, m), fits everything, writes the tidy CSV/JSON into `out` (created;
 /// replaced atomically) and returns the content of out/analysis.json.

@@ -46,7 +46,7 @@ int cmd_analyze(AnalyzeOptions opt) {
   auto worker = [&] {
     for (std::size_t i = next++; i < dirs.size(); i = next++) {
       try {
-        runs[i] = load_run(dirs[i], root, opt.pipe.curve_points);
+        runs[i] = load_run(dirs[i], root, opt.pipe.curve_points, opt.pipe.t_corr);
       } catch (const std::exception& e) {
         errors[i] = e.what();
       }
@@ -108,6 +108,10 @@ const RegisterCommand reg_analyze{
                       "waiting-time fits use T >= factor * t_corr (T >= t_corr by construction)")
            ->capture_default_str()
            ->check(CLI::Range(1.0, 1e6));
+       sub.add_option("--t-corr", opt->pipe.t_corr,
+                      "burst correlation time [tau] for every run (0 = each run's analysis.t_corr or t_corr_steps x dt)")
+           ->capture_default_str()
+           ->check(CLI::Range(0.0, 1e9));
        sub.add_flag("--t-min-at-tcorr", opt->t_min_at_tcorr,
                     "fit waiting times from factor * t_corr, not from the mode of P(T) (default: the larger)");
        sub.add_option("-j,--threads", opt->pipe.threads, "threads (0 = all cores)")->capture_default_str();

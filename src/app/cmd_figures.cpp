@@ -166,7 +166,7 @@ int cmd_figures(const FiguresOptions& opt) {
     if (analysis == root) throw std::runtime_error("figures: --reanalyze needs the sweep folder, not an analysis folder");
     if (!opt.pipe.quiet) std::fprintf(stderr, "crackle figures: analysing %s first -> %s\n", root.c_str(), analysis.c_str());
     std::vector<RunData> runs;
-    for (const auto& d : find_run_dirs(root, analysis)) runs.push_back(load_run(d, root, opt.pipe.curve_points));
+    for (const auto& d : find_run_dirs(root, analysis)) runs.push_back(load_run(d, root, opt.pipe.curve_points, opt.pipe.t_corr));
     if (runs.empty()) throw std::runtime_error(fmt::format("{}: no analysis.json and no complete runs", root.string()));
     (void)run_pipeline(runs, opt.pipe, analysis);
   }
@@ -244,6 +244,9 @@ const RegisterCommand reg_figures{
        sub.add_option("--frames", opt->frames, "where to look for rendered frames (**/frames/*.png; default DIR)");
        sub.add_flag("--reanalyze", opt->reanalyze, "run the analysis again even if DIR/analysis exists");
        sub.add_option("-B,--bootstrap", opt->pipe.bootstrap, "bootstrap replicates when analysing")->capture_default_str();
+       sub.add_option("--t-corr", opt->pipe.t_corr, "burst correlation time [tau] for every run when analysing (0 = the runs' own)")
+           ->capture_default_str()
+           ->check(CLI::Range(0.0, 1e9));
        sub.add_flag("-q,--quiet", opt->pipe.quiet, "less output");
        return std::function<int()>([opt] { return cmd_figures(*opt); });
      }}};

@@ -11,3 +11,10 @@ crackle_test(app_analysis_commands_test LABEL scene
 target_link_libraries(app_analysis_commands_test PRIVATE crackle_warnings)
 target_compile_definitions(app_analysis_commands_test PRIVATE CRACKLE_EXE="$<TARGET_FILE:crackle>")
 add_dependencies(app_analysis_commands_test crackle)
+
+# The physics checks of .ci/figures fail on a control ensemble without disorder (issue 17).
+crackle_test(app_physics_checks_test LABEL physics
+  SOURCES test_physics_checks.cpp)
+target_link_libraries(app_physics_checks_test PRIVATE crackle_warnings)
+target_compile_definitions(app_physics_checks_test PRIVATE CRACKLE_EXE="$<TARGET_FILE:crackle>")
+add_dependencies(app_physics_checks_test crackle)

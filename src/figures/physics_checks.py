@@ -1,0 +1,124 @@
+#!/usr/bin/env python3
+"""Checks of the physics on an analysed ensemble (issue 17, "CI checks that can fail on physics").
+
+    physics_checks.py ANALYSIS_DIR [--expect-fail]
+
+ANALYSIS_DIR is the output of `crackle analyze` (analysis.json, fits.csv, damage_vs_m.csv,
+burst_size.csv). Every check prints one line, PASS or FAIL, with the measured value and the
+threshold. Exit code 0 when all pass (or, with --expect-fail, when at least one fails: the
+control ensemble without disorder must not pass), 1 otherwise.
+
+The thresholds come from the 30-seed quasi-static ensemble of the CI bar (docs/data/ensemble/ci,
+docs/validation.md "CI checks"): each one lies outside the range that 6-seed subsets of that
+ensemble reach in 2000 bootstrap draws, on the side that the physics must not reach.
+"""
+import csv
+import json
+import math
+import os
+import sys
+
+# Burst sizes, stretching limit: the shared-cutoff fit's exponent τ_Δ^s with the window of the
+# checks (analysis --t-corr, .ci/figures). The paper has 1.3 ± 0.2; 6-seed subsets of the CI
+# ensemble give TAU_S_RANGE (docs/validation.md).
+TAU_S_RANGE = (0.8, 2.6)
+# The largest stretching burst must exceed this (issue 17): a crack that runs through the bar in
+# one burst, not single breaks.
+MIN_LARGEST_BURST_S = 10
+# At most one break per step in the stretching limit: the fraction of break steps with > 1.
+MAX_MULTI_BREAK_S = 0.01
+# The coherence filter (h/Δ > 2 l_p, model-brief V5) removes ≈ 0 of the stretching bursts.
+MAX_FILTERED_S = 0.02
+
+
+def read_csv(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def fnum(x):
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def main(argv):
+    if len(argv) < 2:
+        print(__doc__)
+        return 2
+    ana = argv[1]
+    expect_fail = "--expect-fail" in argv[2:]
+    a = json.load(open(os.path.join(ana, "analysis.json")))
+    fits = read_csv(os.path.join(ana, "fits.csv"))
+    dvm = read_csv(os.path.join(ana, "damage_vs_m.csv"))
+    sizes = read_csv(os.path.join(ana, "burst_size.csv"))
+    results = []
+
+    def check(name, ok, detail):
+        results.append(bool(ok))
+        print(f"{'PASS' if ok else 'FAIL'}  {name}: {detail}")
+
+    def validation(prefix):
+        for r in a["validation"]:
+            if r["quantity"].startswith(prefix):
+                return r
+        return None
+
+    # 1. D(m) falls with m: A of D(m) = B + A m^-mu above zero by two bootstrap errors.
+    for lim in ("stretching", "bending"):
+        par = {f["param"]: f for f in fits if f["limit"] == lim and f["observable"] == "damage_vs_m"
+               and f["model"] == "offset_powerlaw"}
+        A = par.get("A")
+        if A is None or A["status"] != "ok":
+            check(f"D(m) falls with m, {lim}", False, "no fit of D(m) = B + A m^-mu")
+            continue
+        v, e = fnum(A["value"]), fnum(A["se_boot"])
+        deg = A["degenerate"] == "1" or par.get("mu", {}).get("degenerate") == "1"
+        ok = not deg and math.isfinite(v) and math.isfinite(e) and v > 2.0 * e
+        check(f"D(m) falls with m, {lim}", ok,
+              f"A = {v:.4g} ± {e:.3g} (need A > 2 errors{'; fit degenerate' if deg else ''})")
+
+    # 2. The bending D lies above the stretching D at every m, by two combined errors.
+    by = {(r["limit"], fnum(r["m"])): r for r in dvm}
+    ms = sorted({m for (lim, m) in by if lim == "stretching"} & {m for (lim, m) in by if lim == "bending"})
+    if not ms:
+        check("bending D above stretching D", False, "no m with both limits")
+    for m in ms:
+        b, s = by[("bending", m)], by[("stretching", m)]
+        d = fnum(b["D_mean"]) - fnum(s["D_mean"])
+        e = math.hypot(fnum(b["D_se"]), fnum(s["D_se"]))
+        check(f"bending D above stretching D, m = {m:g}", d > 2.0 * e,
+              f"D^b - D^s = {fnum(b['D_mean']):.3f} - {fnum(s['D_mean']):.3f} = {d:.3f} (need > 2 × {e:.3f})")
+
+    # 3. Stretching bursts: the largest one, and the exponent in its interval.
+    largest = max((fnum(r["x"]) for r in sizes if r["limit"] == "stretching" and r.get("variant", "filtered") == "filtered"
+                   and fnum(r["count"]) > 0), default=0.0)
+    check("largest stretching burst", largest > MIN_LARGEST_BURST_S, f"Δ_max = {largest:g} (need > {MIN_LARGEST_BURST_S})")
+    r = validation("τ_Δ^s (f, shared over m)")
+    tau = fnum(r["value"]) if r else math.nan
+    ok = r is not None and r.get("usable", True) and TAU_S_RANGE[0] <= tau <= TAU_S_RANGE[1]
+    check("τ_Δ^s", ok, f"{tau:.3g} (need {TAU_S_RANGE[0]} … {TAU_S_RANGE[1]}; paper 1.3 ± 0.2)")
+
+    # 4. At most one break per step in the stretching limit.
+    r = validation("steps with > 1 break / steps with breaks, stretching")
+    v = fnum(r["value"]) if r else math.nan
+    check("≤ 1 break per step, stretching", v <= MAX_MULTI_BREAK_S, f"{v:.4g} of the break steps (need ≤ {MAX_MULTI_BREAK_S})")
+
+    # 5. The filter removes ≈ 0 of the stretching bursts, more of the bending ones.
+    rs = validation("fraction of bursts removed by h/Δ > 2 l_p, stretching")
+    rb = validation("fraction of bursts removed by h/Δ > 2 l_p, bending")
+    fs, fb = (fnum(rs["value"]) if rs else math.nan), (fnum(rb["value"]) if rb else math.nan)
+    check("filter, stretching ≈ 0", fs <= MAX_FILTERED_S, f"{fs:.4g} removed (need ≤ {MAX_FILTERED_S})")
+    check("filter, bending > stretching", fb > fs, f"{fb:.4g} removed against {fs:.4g}")
+
+    passed = all(results)
+    print(f"{sum(results)} of {len(results)} checks passed")
+    if expect_fail:
+        print("expected to fail:", "it failed" if not passed else "IT PASSED")
+        return 0 if not passed else 1
+    return 0 if passed else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
