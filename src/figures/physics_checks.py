@@ -18,9 +18,9 @@ import math
 import os
 import sys
 
-# Burst sizes, stretching limit: the shared-cutoff fit's exponent τ_Δ^s with the window of the
-# checks (analysis --t-corr, .ci/figures). The paper has 1.3 ± 0.2; 6-seed subsets of the CI
-# ensemble give TAU_S_RANGE (docs/validation.md).
+# Burst sizes, stretching limit: the exponent τ_Δ^s of the per-m fits, with the window of the
+# checks (analysis --t-corr, .ci/figures), averaged over m. The paper has 1.3 ± 0.2; 6-seed
+# subsets of the CI ensemble give TAU_S_RANGE (docs/validation.md).
 TAU_S_RANGE = (0.8, 2.6)
 # The largest stretching burst must exceed this (issue 17): a crack that runs through the bar in
 # one burst, not single breaks.
@@ -95,10 +95,20 @@ def main(argv):
     largest = max((fnum(r["x"]) for r in sizes if r["limit"] == "stretching" and r.get("variant", "filtered") == "filtered"
                    and fnum(r["count"]) > 0), default=0.0)
     check("largest stretching burst", largest > MIN_LARGEST_BURST_S, f"Δ_max = {largest:g} (need > {MIN_LARGEST_BURST_S})")
-    r = validation("τ_Δ^s (f, shared over m)")
-    tau = fnum(r["value"]) if r else math.nan
-    ok = r is not None and r.get("usable", True) and TAU_S_RANGE[0] <= tau <= TAU_S_RANGE[1]
-    check("τ_Δ^s", ok, f"{tau:.3g} (need {TAU_S_RANGE[0]} … {TAU_S_RANGE[1]}; paper 1.3 ± 0.2)")
+    # The exponent: τ of the per-m fits a Δ^-τ exp(-(Δ/b)^δ) (maximum likelihood) whose τ and b are
+    # results, averaged over m. (The fit with one cutoff shape shared by all m does not converge on
+    # the CI bar: its N ≈ 37 leaves 1–1.5 decades.)
+    taus = {}
+    for f in fits:
+        if (f["limit"] == "stretching" and f["pool"] == "m" and f["observable"] == "burst_size"
+                and f["model"] == "powerlaw_stretched_cutoff" and f["method"] == "mle" and f["status"] == "ok"):
+            taus.setdefault(f["m"], {})[f["param"]] = f
+    good = {m: fnum(p["tau"]["value"]) for m, p in taus.items()
+            if "tau" in p and p["tau"]["degenerate"] != "1" and p.get("b", {}).get("degenerate") != "1"}
+    tau = sum(good.values()) / len(good) if good else math.nan
+    listed = ", ".join(f"m = {fnum(m):g}: {v:.2f}" for m, v in sorted(good.items(), key=lambda kv: fnum(kv[0])))
+    check("τ_Δ^s (mean of the per-m fits)", TAU_S_RANGE[0] <= tau <= TAU_S_RANGE[1] and len(good) >= 2,
+          f"{tau:.3g} from {len(good)} m ({listed}; need {TAU_S_RANGE[0]} … {TAU_S_RANGE[1]} from ≥ 2 m; paper 1.3 ± 0.2)")
 
     # 4. At most one break per step in the stretching limit.
     r = validation("steps with > 1 break / steps with breaks, stretching")
