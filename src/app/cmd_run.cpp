@@ -227,7 +227,7 @@ int cmd_run(const CommonOptions& opt) {
                          {"overshoots", q.overshoots}, {"unstable_advances", q.unstable_advances}, {"max_overshoot", q.max_overshoot}, {"tails_cut", q.tails_cut},
                          {"dynamic_steps", q.dynamic_steps}, {"max_residual", q.max_residual},
                          {"solves", st.solves}, {"newton_iterations", st.iterations},
-                         {"factorizations", st.factorizations}, {"stale_factorizations", st.stale_factorizations},
+                         {"factorizations", st.factorizations}, {"stale_factorizations", st.stale_factorizations}, {"lu_fallbacks", st.lu_fallbacks},
                          {"krylov_iterations", st.krylov_iterations}, {"line_search_cuts", st.line_search_cuts}, {"stalled", st.stalled}, {"damped_relaxations", st.damped_relaxations},
                          {"relaxation_dissipated", st.relaxation_dissipated}, {"max_pin_reaction", st.max_pin_reaction},
                          {"seconds", {{"dynamics", q.dynamic_seconds}, {"load_advances", q.load_seconds},

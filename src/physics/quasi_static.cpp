@@ -151,7 +151,10 @@ bool QuasiStaticDriver::load_to_next_break() {
       // defined: a first small step engages them.
       const bool loaded = lo.f > 0.0;
       const std::vector<double> dq = loaded ? w_.load_response() : std::vector<double>(lo.q.size(), 0.0);
-      double s = loaded ? w_.predict_break(dq, guard) : 0.0;
+      // Aimed at the middle of the window [1, 1 + break_tol]: aimed at 1, the nonlinearity left
+      // each equilibrium a hair below 1 and the advances shrank without end (measured: 1000
+      // solves creeping to δ* in steps of 1e-10 l_p on a bending CI bar).
+      double s = loaded ? w_.predict_break(dq, guard, 1.0 + 0.5 * qs.break_tol) : 0.0;
       if (!(s > 0.0) || !std::isfinite(s)) s = loaded ? cap : std::min(cap, 1e-3 * def_.specimen.cell_size);
       s = std::min(s, cap);
       guess = lo.q;

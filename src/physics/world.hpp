@@ -95,6 +95,7 @@ struct FailureMax {
 struct StaticStats {
   std::uint64_t solves = 0, iterations = 0, factorizations = 0, line_search_cuts = 0, stalled = 0, damped_relaxations = 0;
   std::uint64_t krylov_iterations = 0;  ///< GMRES iterations (one tangent product and one LU back-substitution each)
+  std::uint64_t lu_fallbacks = 0;  ///< gmres Newton steps that did not descend, taken again with the factorized tangent
   std::uint64_t stale_factorizations = 0;  ///< re-factorizations because GMRES needed more than krylov_max iterations
   double seconds = 0.0, assemble_seconds = 0.0, factor_seconds = 0.0, krylov_seconds = 0.0;
   double relaxation_dissipated = 0.0;  ///< energy removed by relaxing ringing states [E_b t l_p²]
@@ -169,10 +170,10 @@ class World {
   /// displacement: K dq = ∂F/∂δ with the tangent stiffness K (finite differences of the force
   /// laws). The state must be an equilibrium.
   std::vector<double> load_response();
-  /// Smallest s > 0 at which some intact weak-line beam reaches failure index 1 when the
+  /// Smallest s > 0 at which some intact weak-line beam reaches failure index `target` when the
   /// positions move along q + s dq (beam kinematics exact, s found by bisection; the failure
   /// index is convex along the path); +inf when none does within s_max.
-  [[nodiscard]] double predict_break(const std::vector<double>& dq, double s_max) const;
+  [[nodiscard]] double predict_break(const std::vector<double>& dq, double s_max, double target = 1.0) const;
   /// Largest change of an intact weak-line beam's failure index when the positions move by dq.
   [[nodiscard]] double failure_change(const std::vector<double>& dq) const;
   /// Overwrite the positions (3 per grain), velocities zero (warm starts of the solver).
@@ -238,7 +239,7 @@ class World {
   std::unique_ptr<Tangent, TangentDeleter> tangent_;
   void assemble_tangent();
   /// Solves K x = b for the tangent K = -∂F/∂q at pos_, whose forces are f0 (quasi_static.linear_solver).
-  bool solve_tangent(const Eigen::VectorXd& b, const std::vector<double>& f0, Eigen::VectorXd& x);
+  bool solve_tangent(const Eigen::VectorXd& b, const std::vector<double>& f0, Eigen::VectorXd& x, bool exact = false);
   bool gmres(const Eigen::VectorXd& b, const std::vector<double>& f0, Eigen::VectorXd& x);
   void tangent_times(const Eigen::VectorXd& v, const std::vector<double>& f0, Eigen::VectorXd& out);
   void newton(StaticReport& rep, double& r, int& it);

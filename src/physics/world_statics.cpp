@@ -357,7 +357,7 @@ bool World::gmres(const Eigen::VectorXd& b, const std::vector<double>& f0, Eigen
   return ok;
 }
 
-bool World::solve_tangent(const Eigen::VectorXd& b, const std::vector<double>& f0, Eigen::VectorXd& x) {
+bool World::solve_tangent(const Eigen::VectorXd& b, const std::vector<double>& f0, Eigen::VectorXd& x, bool exact) {
   auto factorize_here = [&] {
     const std::vector<double> f = force_;
     static_residual();  // neighbour lists and plate pairs of this state (the forces are f0 again)
@@ -365,7 +365,7 @@ bool World::solve_tangent(const Eigen::VectorXd& b, const std::vector<double>& f
     assemble_tangent();
     return tangent_->factorized;
   };
-  if (def_.quasi_static.linear_solver == "lu") {
+  if (exact || def_.quasi_static.linear_solver == "lu") {
     if (!factorize_here()) return false;
     x = tangent_->lu.solve(b);
     return true;
@@ -401,7 +401,12 @@ void World::newton(StaticReport& rep, double& r, int& it) {
   for (; it - it0 < qs.max_newton && r > qs.force_tol; ++it) {
     Eigen::VectorXd rhs(static_cast<Eigen::Index>(3 * n_)), x;
     for (std::size_t k = 0; k < 3 * n_; ++k) rhs[static_cast<Eigen::Index>(k)] = free_dof(k) ? f_old[k] : 0.0;
-    if (!solve_tangent(rhs, f_old, x)) {
+    // A gmres step that does not descend is taken again with the factorized tangent (the "lu"
+    // solver's step): at a seam of the overlap law the matrix-free forward difference follows one
+    // side's derivative, the assembled central difference their mean, which descends more often.
+    bool exact = false;
+  retry:
+    if (!solve_tangent(rhs, f_old, x, exact)) {
       rep.message = "the tangent stiffness could not be factorized";
       break;
     }
@@ -433,6 +438,13 @@ void World::newton(StaticReport& rep, double& r, int& it) {
       }
       alpha *= 0.5;
       ++static_stats_.line_search_cuts;
+    }
+    if (!descent && !exact && def_.quasi_static.linear_solver == "gmres") {
+      ++static_stats_.lu_fallbacks;
+      pos_ = q_old;
+      static_residual();  // the state, lists and forces of q_old again
+      exact = true;
+      goto retry;
     }
     // Energy of the relaxation: the work of the net force along the step (trapezoid) is what
     // the solver takes out; the elastic energy falls by the work of the elastic forces.
@@ -606,18 +618,18 @@ double World::failure_change(const std::vector<double>& dq) const {
   return worst;
 }
 
-double World::predict_break(const std::vector<double>& dq, double s_max) const {
+double World::predict_break(const std::vector<double>& dq, double s_max, double target) const {
   double best = kInf;
   for (std::size_t r = 0; r < breakable_rank_.size(); ++r) {
     if (rank_broken_[r]) continue;
     auto f = [&](double s) { return failure_along(r, dq, s); };
-    if (f(0.0) >= 1.0) return 0.0;
+    if (f(0.0) >= target) return 0.0;
     const double hi_s = std::min(s_max, best);
-    if (f(hi_s) < 1.0) continue;  // convex along the path: no crossing before hi_s
+    if (f(hi_s) < target) continue;  // convex along the path: no crossing before hi_s
     double lo = 0.0, hi = hi_s;
     for (int k = 0; k < 60 && hi - lo > 1e-14 * hi; ++k) {
       const double mid = 0.5 * (lo + hi);
-      (f(mid) >= 1.0 ? hi : lo) = mid;
+      (f(mid) >= target ? hi : lo) = mid;
     }
     best = hi;
   }
