@@ -178,10 +178,11 @@ bool QuasiStaticDriver::load_to_next_break() {
       // Too far for Newton from this guess: back to lo with half the advance.
       ++stats_.retries;
       cap = 0.5 * (d - lo.d);
+      // lo is an accepted equilibrium: its state is restored, not solved for again (a second
+      // solve of a state accepted as stalled could stall differently).
       w_.set_positions(lo.q);
       w_.hold_plate(lo.d);
-      const StaticReport back = w_.solve_equilibrium(false);
-      if (!back.converged) return fail("loading to the next break, back at the last equilibrium: " + back.message);
+      w_.static_residual();
       if (cap < 1e-6 * def_.specimen.cell_size) {
         // No equilibrium however small the advance: the bar is unstable here (broken into
         // pieces that a held plate cannot hold still, a mechanism). What happens next is dynamic:

@@ -515,10 +515,14 @@ StaticReport World::solve_equilibrium(bool relaxation) {
   const double relaxed_before = static_stats_.relaxation_dissipated;
   double r = 0.0;
   int it = 0;
+  // A load advance that fails is retried by the driver with half the advance, so its solves take
+  // one damped round at most; a relaxation after an avalanche has no such way out and takes up to
+  // relax_rounds, each twice as long as the one before.
+  const std::int64_t rounds = relaxation ? qs.relax_rounds : std::min<std::int64_t>(qs.relax_rounds, 1);
   for (std::int64_t round = 0;; ++round) {
     rep.message.clear();
     newton(rep, r, it);
-    if (rep.converged || round >= qs.relax_rounds || !std::isfinite(r)) break;
+    if (rep.converged || round >= rounds || !std::isfinite(r)) break;
     // Newton stalled far from the equilibrium: the overlap force is not smooth where a contact's
     // crossing topology changes (a grain's corner passing a plate's or a neighbour's corner),
     // and a state sitting on such a seam has no Newton step that descends. Damped dynamics with
