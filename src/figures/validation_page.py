@@ -31,6 +31,30 @@ def fmt(r):
     return s if r.get("usable", True) else f"({s})"
 
 
+def auto_verdict(r):
+    """agrees / disagrees by two combined errors, where the paper gives a number ± error or a bound."""
+    if r is None or not r.get("usable", True):
+        return "undetermined (no result at this size)"
+    v, e = r.get("value"), r.get("error")
+    if not isinstance(v, (int, float)) or not math.isfinite(v):
+        return "undetermined (no result at this size)"
+    e = e if isinstance(e, (int, float)) and math.isfinite(e) else 0.0
+    p = r.get("paper", "").split("(")[0].strip()
+    try:
+        if p.startswith(">"):
+            lo = float(p[1:].replace("10^5", "1e5"))
+            return "agrees" if v - 2 * e > lo else ("disagrees" if v + 2 * e < lo else "undetermined (within 2 errors of the bound)")
+        if "±" in p:
+            a, b = (float(x) for x in p.split("±"))
+            if e > 0.5 * abs(a) and e > 2 * b:
+                return f"undetermined (our error ± {e:.2g} is too large to decide)"
+            d = abs(v - a)
+            return "agrees" if d <= 2 * math.hypot(e, b) else f"disagrees ({d / math.hypot(e, b):.1f} combined errors)"
+    except ValueError:
+        pass
+    return ""
+
+
 def load(spec):
     label, path = spec.split("=", 1)
     a = json.load(open(os.path.join(path, "analysis.json")))
@@ -70,11 +94,13 @@ def main(argv):
         vid, q = k
         paper = next((rows[k]["paper"] for _, _, rows, _ in sizes if k in rows), "")
         cells = [fmt(rows.get(k)) for _, _, rows, _ in sizes]
-        row = f"| {vid} | {q} | {paper} | " + " | ".join(cells)
+        row = f"| {vid} | {q.replace('|', chr(92) + '|')} | {paper} | " + " | ".join(cells)
         if second:
             row += " | " + (fmt(second[2].get(k)) if vid in WINDOW_IDS else "")
-        v = verdicts.get(f"{vid} {q}", verdicts.get(vid, "no verdict yet"))
-        row += f" | {v} |"
+        first = sizes[0][2].get(k)
+        auto = auto_verdict(first) if first else ""
+        v = verdicts.get(f"{vid} {q}", verdicts.get(vid, ""))
+        row += " | " + "; ".join(x for x in (f"{sizes[0][0]}: {auto}" if auto else "", v) if x) + " |"
         lines.append(row.replace("\n", " "))
     ens = ["| size | limit | bar | N (mean) | runs | m | system |", "|---|---|---|---|---|---|---|"]
     for lab, a, _, _ in sizes:

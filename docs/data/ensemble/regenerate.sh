@@ -6,7 +6,8 @@
 #   bash docs/data/ensemble/regenerate.sh [BUILD_DIR]      (default build/ci)
 #
 # Environment: BOOT (bootstrap replicates, 100), T_CORR (burst window in τ, 5), OUT (analyses,
-# default a temporary folder).
+# default a temporary folder), FRAMES (a folder with rendered runs, **/frames/*.png: the last frame
+# per limit becomes media/figures/snapshot_<limit>.png; default: keep the snapshots there).
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/../../.." && pwd)
 BUILD=${1:-$ROOT/build/ci}
@@ -27,8 +28,8 @@ done
 echo "== analyze ci with the paper's window (t_corr = 10 Δt)"
 "$CRACKLE" analyze "$ENS/ci" -o "$OUT/ci_10dt" -B "$BOOT" -q
 echo "== figures (CI ensemble) -> media/figures"
-rm -f "$ROOT"/media/figures/*.png "$ROOT"/media/figures/*.pdf "$ROOT"/media/figures/*.caption.md
-"$CRACKLE" figures "$ENS/ci" --analysis "$OUT/ci" -o "$ROOT/media/figures" --frames "$ENS/../frames" -q
+find "$ROOT/media/figures" -maxdepth 1 \( -name '*.png' -o -name '*.pdf' -o -name '*.caption.md' \) ! -name 'snapshot_*' -delete
+"$CRACKLE" figures "$ENS/ci" --analysis "$OUT/ci" -o "$ROOT/media/figures" ${FRAMES:+--frames "$FRAMES"} -q
 echo "== docs/validation.md"
 "$PY" "$ROOT/src/figures/validation_page.py" "$ROOT/docs/validation.md" "$ROOT/docs/data/validation_verdicts.json" \
   "${args[@]}" --second "CI bar, 10 Δt=$OUT/ci_10dt"
