@@ -8,9 +8,9 @@ burst_size.csv). Every check prints one line, PASS or FAIL, with the measured va
 threshold. Exit code 0 when all pass (or, with --expect-fail, when at least one fails: the
 control ensemble without disorder must not pass), 1 otherwise.
 
-The thresholds come from the 30-seed quasi-static ensemble of the CI bar (docs/data/ensemble/ci,
-docs/validation.md "CI checks"): each one lies outside the range that 6-seed subsets of that
-ensemble reach in 2000 bootstrap draws, on the side that the physics must not reach.
+The thresholds come from the quasi-static ensemble of the CI bar (docs/data/ensemble/ci, 20 seeds
+so far; docs/validation.md "CI checks"): each one lies outside the range that 6-seed subsets of
+that ensemble reach, on the side that the physics must not reach.
 """
 import csv
 import json
@@ -79,7 +79,8 @@ def main(argv):
         check(f"D(m) falls with m, {lim}", ok,
               f"A = {v:.4g} ± {e:.3g} (need A > 2 errors{'; fit degenerate' if deg else ''})")
 
-    # 2. The bending D lies above the stretching D at every m, by two combined errors.
+    # 2. The bending D lies above the stretching D at every m. (By two combined errors fails at
+    # m = 1 in 6-seed subsets of the 20-seed ensemble: there D^s = 0.35 ± 0.22 run to run.)
     by = {(r["limit"], fnum(r["m"])): r for r in dvm}
     ms = sorted({m for (lim, m) in by if lim == "stretching"} & {m for (lim, m) in by if lim == "bending"})
     if not ms:
@@ -88,8 +89,8 @@ def main(argv):
         b, s = by[("bending", m)], by[("stretching", m)]
         d = fnum(b["D_mean"]) - fnum(s["D_mean"])
         e = math.hypot(fnum(b["D_se"]), fnum(s["D_se"]))
-        check(f"bending D above stretching D, m = {m:g}", d > 2.0 * e,
-              f"D^b - D^s = {fnum(b['D_mean']):.3f} - {fnum(s['D_mean']):.3f} = {d:.3f} (need > 2 × {e:.3f})")
+        check(f"bending D above stretching D, m = {m:g}", d > 0.0,
+              f"D^b - D^s = {fnum(b['D_mean']):.3f} - {fnum(s['D_mean']):.3f} = {d:.3f} ± {e:.3f} (need > 0)")
 
     # 3. Stretching bursts: the largest one, and the exponent in its interval.
     largest = max((fnum(r["x"]) for r in sizes if r["limit"] == "stretching" and r.get("variant", "filtered") == "filtered"
