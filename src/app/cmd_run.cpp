@@ -127,7 +127,8 @@ int cmd_run(const CommonOptions& opt) {
   std::unique_ptr<io::VtuSeries> vtu;
   std::uint64_t vtu_every = 0;
   if (def.output.vtu_every > 0 || def.output.vtu_frames > 0) {
-    vtu = std::make_unique<io::VtuSeries>(out.path(), sp);
+    vtu = std::make_unique<io::VtuSeries>(
+        out.path(), sp, io::vtu_options(def.output.vtu_layout, def.output.vtu_compression));
     vtu_every = def.output.vtu_every > 0 ? static_cast<std::uint64_t>(def.output.vtu_every)
                                          : spread_every(def.output.vtu_frames, horizon, world.dt());
     io::ParaviewScriptOptions pv;

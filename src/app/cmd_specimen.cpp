@@ -54,7 +54,8 @@ int cmd_specimen(const CommonOptions& opt) {
   const model::Specimen sp = model::build_specimen(def);
   io::OutputDir out(opt.out);
   io::write_text_atomic(out.path() / "scene.toml", scene::to_toml(def));
-  io::write_specimen_vtu(sp, out.path());
+  io::write_specimen_vtu(sp, out.path(),
+                         io::vtu_options(def.output.vtu_layout, def.output.vtu_compression));
   nlohmann::json j = specimen_summary(sp);
   j["scene"] = def.run.name;
   io::write_text_atomic(out.path() / "summary.json", j.dump(2) + "\n");

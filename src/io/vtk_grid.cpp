@@ -137,8 +137,12 @@ void write_vtu_atomic(vtkUnstructuredGrid* grid, const std::filesystem::path& pa
   vtkNew<vtkXMLUnstructuredGridWriter> writer;
   writer->SetInputData(grid);
   writer->SetFileName(tmp.c_str());
-  writer->SetDataModeToAppended();
-  writer->EncodeAppendedDataOff();  // raw bytes after <AppendedData>, no base64
+  if (options.layout == VtuLayout::appended_raw) {
+    writer->SetDataModeToAppended();
+    writer->EncodeAppendedDataOff();  // raw bytes after <AppendedData>, no base64
+  } else {
+    writer->SetDataModeToBinary();  // base64 inside each <DataArray>
+  }
   writer->SetHeaderTypeToUInt64();
   writer->SetIdTypeToInt64();
   switch (options.compression) {
@@ -163,7 +167,6 @@ void write_vtu_atomic(vtkUnstructuredGrid* grid, const std::filesystem::path& pa
   // rename(2) replaces the target atomically on one file system.
   std::filesystem::rename(tmp, path);
 }
-
 
 namespace {
 
@@ -217,3 +220,27 @@ std::string series_text(std::span<const SeriesEntry> entries) {
 }
 
 }  // namespace crackle::io::detail
+
+namespace crackle::io {
+
+VtuOptions vtu_options(std::string_view layout, std::string_view compression) {
+  VtuOptions o;
+  if (layout == "inline")
+    o.layout = VtuLayout::inline_binary;
+  else if (layout == "appended")
+    o.layout = VtuLayout::appended_raw;
+  else
+    throw std::invalid_argument(fmt::format("VTU layout '{}': expected inline or appended", layout));
+  if (compression == "zlib")
+    o.compression = VtuCompression::zlib;
+  else if (compression == "lz4")
+    o.compression = VtuCompression::lz4;
+  else if (compression == "none")
+    o.compression = VtuCompression::none;
+  else
+    throw std::invalid_argument(
+        fmt::format("VTU compression '{}': expected zlib, lz4 or none", compression));
+  return o;
+}
+
+}  // namespace crackle::io

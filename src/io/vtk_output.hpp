@@ -11,15 +11,28 @@
 
 namespace crackle::io {
 
-/// Compressor of the appended raw binary blocks (vtkXMLWriterBase::SetCompressorType).
+/// Compressor of the binary data blocks (vtkXMLWriterBase::SetCompressorType).
 enum class VtuCompression { none, zlib, lz4 };
 
-/// Writer settings. Every file is appended raw binary (no base64) with a UInt64 block
-/// header (no 4 GiB limit) and Int64 connectivity.
+/// Where the binary data goes (vtkXMLWriter::SetDataMode).
+///  - inline: base64 of the (compressed) blocks inside each <DataArray>. Every reader reads it,
+///    Debian 12's ParaView 5.11 included (docs/paraview.md, "Which files ParaView reads").
+///  - appended: one raw block after the XML (<AppendedData encoding="raw">): a quarter smaller
+///    and faster to write, but ParaView 5.11 with Debian 12's expat 2.5.0-1+deb12u2 or later reads
+///    nothing past its first parse buffer (VTK 9.1 is patched, Debian bug 1114938).
+enum class VtuLayout { inline_binary, appended_raw };
+
+/// Writer settings. Every file has a UInt64 block header (no 4 GiB limit) and Int64
+/// connectivity.
 struct VtuOptions {
-  VtuCompression compression = VtuCompression::lz4;  ///< LZ4 is fast; zlib ~ 20% smaller
+  VtuCompression compression = VtuCompression::zlib;  ///< zlib: half of LZ4's size in base64
   int level = 0;  ///< compression level 1 (fast) .. 9 (small); 0 = VTK's default (5)
+  VtuLayout layout = VtuLayout::inline_binary;
 };
+
+/// The options of the scene keys output.vtu_layout ("inline" | "appended") and
+/// output.vtu_compression ("zlib" | "lz4" | "none"); throws std::invalid_argument on another word.
+VtuOptions vtu_options(std::string_view layout, std::string_view compression);
 
 /// What one call wrote. A set with zero cells is never written as a file (readers of
 /// zero-cell pieces are fragile): it is listed in `skipped` instead.

@@ -22,6 +22,6 @@ namespace crackle::io {
 /// Throws std::invalid_argument for an inconsistent specimen (a vertex range or a beam end
 /// out of bounds) and std::runtime_error when a file cannot be written.
 VtuReport write_specimen_vtu(const model::Specimen& specimen, const std::filesystem::path& dir,
-                             const VtuOptions& options = {VtuCompression::zlib, 0});
+                             const VtuOptions& options = {});
 
 }  // namespace crackle::io

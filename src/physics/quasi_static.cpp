@@ -30,6 +30,17 @@ bool QuasiStaticDriver::fail(const std::string& what) {
             false);
     return false;
   }
+  const double f_now = w_.force_sample().f_elastic;
+  if (w_.broken_count() > 0 && f_max_ > 0.0 && f_now < def_.quasi_static.failed_force * f_max_) {
+    // The pieces carry (almost) no load where the solver gave up: a mechanism, with no
+    // unique equilibrium to find. The bar has failed (seen: stretching, m = 1, half size, two
+    // beams left at the top and the plate force 0).
+    w_.stop(fmt::format("the bar failed: plate force {:.4g} < quasi_static.failed_force × peak {:.4g} and no equilibrium at "
+                        "δ = {:.6g} l_p, {} weak-line beam(s) intact ({})",
+                        f_now, f_max_, w_.deflection(), intact, what),
+            false);
+    return false;
+  }
   w_.stop(fmt::format("{}: quasi-static driving at δ = {:.6g} l_p, t = {:.6g} τ, F = {:.4g} (peak {:.4g}), {} of {} weak-line "
                       "beams broken: {}",
                       def_.source, w_.deflection(), w_.time(), w_.force_sample().f_elastic, f_max_, w_.broken_count(),

@@ -134,6 +134,8 @@ struct OutputDef {
   std::int64_t energy_every = 1000;  ///< steps between energy.csv rows
   std::int64_t vtu_frames = 0;       ///< VTU snapshots spread over the run (0 = none)
   std::int64_t vtu_every = 0;        ///< or: one VTU snapshot every K steps (0 = off)
+  std::string vtu_layout = "inline";  ///< "inline" binary (every reader) | "appended" raw
+  std::string vtu_compression = "zlib";  ///< "zlib" | "lz4" | "none"
 };
 
 struct RenderDef {
