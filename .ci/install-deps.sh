@@ -20,6 +20,10 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # figures
   python3 python3-matplotlib python3-numpy fonts-dejavu-core
+  # the real-ParaView test (tests/paraview): Debian's ParaView 5.11 and an X server for pvbatch.
+  # Without its Recommends: python3-paraview conflicts with python3-vtk9, and is unpacked into a
+  # private prefix instead (tests/paraview/setup.sh)
+  paraview xvfb xauth
 )
 # Only what is missing: on a machine that has everything this is a quick check, so every entry
 # point (.ci/demo, .ci/test, .ci/run) can call it.

@@ -25,13 +25,13 @@ enum class VtuLayout { inline_binary, appended_raw };
 /// Writer settings. Every file has a UInt64 block header (no 4 GiB limit) and Int64
 /// connectivity.
 struct VtuOptions {
-  VtuCompression compression = VtuCompression::zlib;  ///< zlib: half of LZ4's size in base64
+  VtuCompression compression = VtuCompression::lz4;  ///< as fast as raw appended LZ4; zlib: 0.73× the size, 3× the time
   int level = 0;  ///< compression level 1 (fast) .. 9 (small); 0 = VTK's default (5)
   VtuLayout layout = VtuLayout::inline_binary;
 };
 
 /// The options of the scene keys output.vtu_layout ("inline" | "appended") and
-/// output.vtu_compression ("zlib" | "lz4" | "none"); throws std::invalid_argument on another word.
+/// output.vtu_compression ("lz4" | "zlib" | "none"); throws std::invalid_argument on another word.
 VtuOptions vtu_options(std::string_view layout, std::string_view compression);
 
 /// What one call wrote. A set with zero cells is never written as a file (readers of

@@ -133,7 +133,10 @@ def _keep_intact(beams):
 
 
 def _solid(display, rgb):
-    ColorBy(display, None)
+    try:
+        ColorBy(display, None)
+    except RuntimeError:  # ParaView 5.11: "invalid association string 'NONE'" when nothing is coloured yet
+        display.ColorArrayName = ["POINTS", ""]
     display.DiffuseColor = rgb
     display.AmbientColor = rgb
 
@@ -214,6 +217,22 @@ GetAnimationScene().UpdateAnimationUsingDataTimeSteps()
 ResetCamera(view)
 Render(view)
 print("opened %s from %s" % (", ".join(sorted(sources)), HERE))
+
+# Batch use (pvbatch, no window): CRACKLE_SCREENSHOT=shot.png saves the view at the last time
+# step, or at CRACKLE_TIME, CRACKLE_SCREENSHOT_SIZE pixels (default 1600x800);
+# CRACKLE_SCREENSHOT_LEGEND=0 leaves out the colour legend.
+SHOT = os.environ.get("CRACKLE_SCREENSHOT")
+if SHOT:
+    if os.environ.get("CRACKLE_SCREENSHOT_LEGEND", "1") == "0":
+        GetScalarBar(GetColorTransferFunction("eps"), view).Visibility = 0
+    shot_times = _timesteps(sources["grains"]) if "grains" in sources else []
+    shot_t = float(os.environ.get("CRACKLE_TIME", shot_times[-1] if shot_times else 0.0))
+    GetAnimationScene().AnimationTime = shot_t
+    view.ViewTime = shot_t
+    ResetCamera(view)
+    size = [int(v) for v in os.environ.get("CRACKLE_SCREENSHOT_SIZE", "1600x800").split("x")]
+    SaveScreenshot(SHOT, view, ImageResolution=size)
+    print("saved %s at t = %.17g" % (SHOT, shot_t))
 )PY";
 
 void replace(std::string& s, std::string_view marker, const std::string& value) {

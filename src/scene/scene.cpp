@@ -124,7 +124,7 @@ const std::vector<KeySpec>& key_specs() {
       spec("output", &S::output, "vtu_frames", &OutputDef::vtu_frames, "-", "VTU snapshots spread over the run (0 = none)", at_least(0)),
       spec("output", &S::output, "vtu_every", &OutputDef::vtu_every, "steps", "one VTU snapshot every K steps (0 = use vtu_frames)", at_least(0)),
       spec("output", &S::output, "vtu_layout", &OutputDef::vtu_layout, "-", "inline: base64 binary inside each DataArray (every ParaView reads it); appended: one raw block after the XML (smaller, faster; ParaView 5.11 with Debian 12's patched expat cannot read it, docs/paraview.md)", {}, {"inline", "appended"}),
-      spec("output", &S::output, "vtu_compression", &OutputDef::vtu_compression, "-", "compressor of the VTU data blocks", {}, {"zlib", "lz4", "none"}),
+      spec("output", &S::output, "vtu_compression", &OutputDef::vtu_compression, "-", "compressor of the VTU data blocks: lz4 is fast; zlib writes 0.73× the bytes in 3× the time (docs/performance.md, \"VTU layout\")", {}, {"lz4", "zlib", "none"}),
       // [render]
       spec("render", &S::render, "enabled", &RenderDef::enabled, "-", "render frames while simulating"),
       spec("render", &S::render, "frames", &RenderDef::frames, "-", "frames spread over the run (when every = 0)", at_least(1)),

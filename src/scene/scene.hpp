@@ -135,7 +135,7 @@ struct OutputDef {
   std::int64_t vtu_frames = 0;       ///< VTU snapshots spread over the run (0 = none)
   std::int64_t vtu_every = 0;        ///< or: one VTU snapshot every K steps (0 = off)
   std::string vtu_layout = "inline";  ///< "inline" binary (every reader) | "appended" raw
-  std::string vtu_compression = "zlib";  ///< "zlib" | "lz4" | "none"
+  std::string vtu_compression = "lz4";  ///< "lz4" | "zlib" | "none"
 };
 
 struct RenderDef {

@@ -1,4 +1,5 @@
 // io::write_specimen_vtu: the files read back with VTK's reader give the specimen exactly.
+#include <algorithm>
 #include <vtkCellType.h>
 #include <vtkIdList.h>
 #include <vtkPoints.h>
@@ -125,29 +126,57 @@ TEST(VtkSpecimen, BeamsAndPlatesReadBackExactly) {
   EXPECT_TRUE(tmp_files(tmp.path()).empty());
 }
 
-TEST(VtkSpecimen, FilesAreAppendedRawUInt64Headers) {
+TEST(VtkSpecimen, EveryLayoutAndCompressorHasUInt64HeadersAndReadsBack) {
   const TempDir tmp;
   const model::Specimen sp = small_specimen();
   const std::pair<VtuCompression, const char*> modes[] = {
       {VtuCompression::zlib, "compressor=\"vtkZLibDataCompressor\""},
       {VtuCompression::lz4, "compressor=\"vtkLZ4DataCompressor\""},
       {VtuCompression::none, nullptr}};
-  for (const auto& [mode, tag] : modes) {
-    const fs::path dir = tmp.path() / std::to_string(static_cast<int>(mode));
-    write_specimen_vtu(sp, dir, {mode, 0});
-    const std::string text = slurp(dir / "grains.vtu");
-    EXPECT_NE(text.find("header_type=\"UInt64\""), std::string::npos);
-    EXPECT_NE(text.find("<AppendedData encoding=\"raw\">"), std::string::npos);
-    EXPECT_NE(text.find("type=\"Int64\" Name=\"id\""), std::string::npos);
-    if (tag != nullptr)
-      EXPECT_NE(text.find(tag), std::string::npos) << tag;
-    else
-      EXPECT_EQ(text.find("compressor="), std::string::npos);
-    // Each variant reads back to the same specimen.
-    auto grid = read_vtu(dir / "grains.vtu");
-    EXPECT_EQ(grid->GetNumberOfCells(), 5);
-    EXPECT_EQ(cell_array(grid, "inertia")->GetTuple1(4), sp.grains[4].inertia);
+  for (const VtuLayout layout : {VtuLayout::inline_binary, VtuLayout::appended_raw}) {
+    for (const auto& [mode, tag] : modes) {
+      const fs::path dir =
+          tmp.path() / (std::to_string(static_cast<int>(layout)) + "_" + std::to_string(static_cast<int>(mode)));
+      write_specimen_vtu(sp, dir, {mode, 0, layout});
+      const std::string text = slurp(dir / "grains.vtu");
+      EXPECT_NE(text.find("header_type=\"UInt64\""), std::string::npos);
+      EXPECT_NE(text.find("type=\"Int64\" Name=\"id\""), std::string::npos);
+      if (layout == VtuLayout::appended_raw) {
+        EXPECT_NE(text.find("<AppendedData encoding=\"raw\">"), std::string::npos);
+      } else {
+        // Inline: no appended block, every array's data inside its element, base64 only.
+        EXPECT_EQ(text.find("AppendedData"), std::string::npos);
+        EXPECT_NE(text.find("format=\"binary\""), std::string::npos);
+        EXPECT_EQ(text.find("format=\"appended\""), std::string::npos);
+        const auto raw = std::count_if(text.begin(), text.end(), [](char c) {
+          const auto ch = static_cast<unsigned char>(c);
+          return ch >= 0x7f || (ch < 0x20 && ch != '\n' && ch != '\t');
+        });
+        EXPECT_EQ(raw, 0) << "inline files are text: XML and base64";
+      }
+      if (tag != nullptr)
+        EXPECT_NE(text.find(tag), std::string::npos) << tag;
+      else
+        EXPECT_EQ(text.find("compressor="), std::string::npos);
+      // Each variant reads back to the same specimen.
+      auto grid = read_vtu(dir / "grains.vtu");
+      EXPECT_EQ(grid->GetNumberOfCells(), 5);
+      EXPECT_EQ(cell_array(grid, "inertia")->GetTuple1(4), sp.grains[4].inertia);
+    }
   }
+}
+
+TEST(VtkSpecimen, LayoutAndCompressionWordsOfTheSceneKeys) {
+  const VtuOptions d = vtu_options("inline", "zlib");
+  EXPECT_EQ(d.layout, VtuLayout::inline_binary);
+  EXPECT_EQ(d.compression, VtuCompression::zlib);
+  EXPECT_EQ(vtu_options("appended", "lz4").layout, VtuLayout::appended_raw);
+  EXPECT_EQ(vtu_options("appended", "none").compression, VtuCompression::none);
+  EXPECT_THROW((void)vtu_options("ascii", "zlib"), std::invalid_argument);
+  EXPECT_THROW((void)vtu_options("inline", "bzip2"), std::invalid_argument);
+  // The scene's defaults are the layout every ParaView reads.
+  const VtuOptions def{};
+  EXPECT_EQ(def.layout, VtuLayout::inline_binary);
 }
 
 TEST(VtkSpecimen, EmptySetsAreSkippedNotWritten) {
