@@ -10,7 +10,8 @@
 #     so independent of how ParaView decodes the data), and is not zero;
 #   - the named arrays are there: grain ids, beam strain and broken flags, the tip's fields;
 # and for a run
-#   - the time steps of each .pvd equal the .vtu.series index and each frame's TimeValue;
+#   - the time steps of each .pvd equal the .vtu.series index and each frame's TimeValue, and
+#     ParaView opens the .vtu.series itself with the same steps and the same last frame;
 #   - each frame's time equals the time of its step in force.csv or events.csv where the step is
 #     logged there, and lies between the neighbouring force.csv rows otherwise;
 #   - the beams marked broken in a frame are as many as the events of events.csv up to its step.
@@ -22,7 +23,7 @@ import re
 import sys
 
 from paraview import servermanager
-from paraview.simple import PVDReader, XMLUnstructuredGridReader
+from paraview.simple import OpenDataFile, PVDReader, XMLUnstructuredGridReader
 
 FAILURES = []
 
@@ -127,6 +128,18 @@ def check_run(folder):
         if times != [e["time"] for e in series]:
             fail("%s: ParaView's time steps %s... differ from %s" % (pvd, times[:3], series_path))
             continue
+        # The JSON index opens too (ParaView's file-series reader), with the same steps and data.
+        as_series = OpenDataFile(series_path)
+        series_times = list(as_series.TimestepValues or []) if as_series is not None else None
+        if len(series) == 1 and not series_times and as_series is not None:
+            series_times = [series[0]["time"]]
+        if series_times != times:
+            fail("%s: ParaView opens it with time steps %s..., the .pvd with %s..."
+                 % (series_path, (series_times or [])[:3], times[:3]))
+        else:
+            as_series.UpdatePipeline(times[-1])
+            last = servermanager.Fetch(as_series)
+            check_grid(series_path + " at the last step", last, os.path.join(folder, series[-1]["name"]), wanted)
         for entry in series:
             t = entry["time"]
             label = "%s at t = %.17g" % (entry["name"], t)
