@@ -1316,14 +1316,15 @@ json run_pipeline(const std::vector<RunData>& runs, const PipelineOptions& opt, 
   // ---- tables that need no fits
   Csv runs_csv{{"run", "limit", "m", "seed", "specimen_seed", "N", "L", "L_c", "v0", "scheme", "dt", "t_corr", "steps",
                 "breaks", "break_steps", "multi_break_steps", "multi_break_steps_summary", "breaks_in_multi_steps",
-                "bursts", "bursts_removed", "filter_fraction", "t_peak", "F_peak", "D", "t_tot", "fpz_at_profile",
-                "profile_taken"},
+                "bursts", "bursts_removed", "filter_fraction", "delta_max", "t_peak", "F_peak", "D", "t_tot",
+                "fpz_at_profile", "profile_taken"},
                {}};
   for (const auto& r : runs)
     runs_csv.row(r.rel, r.limit, r.m, r.seed, r.specimen_seed, r.N, r.L, r.L_c, r.v0, r.scheme, r.dt, r.t_corr, r.steps,
                  r.breaks, r.break_steps, r.multi_break_steps, r.multi_break_steps_summary, r.breaks_in_multi_steps,
                  r.bursts, r.bursts_removed,
                  r.bursts ? static_cast<double>(r.bursts_removed) / static_cast<double>(r.bursts) : kNaN,
+                 r.sizes.empty() ? std::int64_t{0} : *std::max_element(r.sizes.begin(), r.sizes.end()),
                  r.has_peak ? r.t_peak : kNaN, r.has_peak ? r.F_peak : kNaN, r.has_peak ? r.D : kNaN, r.t_tot,
                  r.fpz_at_profile, r.profile.taken ? 1 : 0);
 

@@ -150,10 +150,65 @@ def _tidy_log(ax):
         ax.set_ylim(lo / 5.0, hi * 5.0)
 
 
+def legend_outside(ax, **kw):
+    """The legend below the axes, where it cannot cover data (issue 17)."""
+    kw.setdefault("loc", "upper center")
+    kw.setdefault("bbox_to_anchor", (0.5, -0.14))
+    kw.setdefault("frameon", False)
+    return ax.legend(**kw)
+
+
+def _data_points(ax):
+    """Display coordinates of every plotted point of ax (lines, markers, error-bar ends)."""
+    import numpy as np
+    pts = []
+    for line in ax.get_lines():
+        x, y = line.get_xdata(orig=False), line.get_ydata(orig=False)
+        try:
+            xy = np.column_stack([np.asarray(x, float), np.asarray(y, float)])
+        except (TypeError, ValueError):
+            continue
+        xy = xy[np.all(np.isfinite(xy), axis=1)]
+        if ax.get_xscale() == "log" or ax.get_yscale() == "log":
+            xy = xy[(xy[:, 0] > 0 if ax.get_xscale() == "log" else True) & (xy[:, 1] > 0 if ax.get_yscale() == "log" else True)]
+        if len(xy):
+            pts.append(line.get_transform().transform(xy))
+    for coll in ax.collections:
+        off = coll.get_offsets()
+        if len(off):
+            pts.append(coll.get_offset_transform().transform(off))
+    return np.concatenate(pts) if pts else np.zeros((0, 2))
+
+
+def covered(fig):
+    """The legends and insets that cover a plotted point of their axes: [(what, axes title)]."""
+    fig.canvas.draw()
+    bad = []
+    for ax in fig.axes:
+        pts = _data_points(ax)
+        clip = ax.get_window_extent()
+        if len(pts):
+            pts = pts[(pts[:, 0] >= clip.x0) & (pts[:, 0] <= clip.x1) & (pts[:, 1] >= clip.y0) & (pts[:, 1] <= clip.y1)]
+        boxes = []
+        leg = ax.get_legend()
+        if leg is not None:
+            boxes.append(("legend", leg.get_window_extent()))
+        for child in getattr(ax, "child_axes", []):
+            boxes.append(("inset", child.get_tightbbox(fig.canvas.get_renderer())))
+        for what, box in boxes:
+            inside = (pts[:, 0] > box.x0) & (pts[:, 0] < box.x1) & (pts[:, 1] > box.y0) & (pts[:, 1] < box.y1)
+            if inside.any():
+                bad.append((what, ax.get_title() or ax.get_ylabel()))
+    return bad
+
+
 def save(fig, out, stem):
     for ax in list(fig.axes) + [c for a in fig.axes for c in getattr(a, "child_axes", [])]:
         _guard_empty(ax)
         _tidy_log(ax)
+    bad = covered(fig)
+    if bad:
+        raise RuntimeError(f"{stem}: " + "; ".join(f"the {w} covers data in '{t}'" for w, t in bad))
     for ext in ("pdf", "png"):
         fig.savefig(os.path.join(out, f"{stem}.{ext}"), dpi=150)
     plt.close(fig)

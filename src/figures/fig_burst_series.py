@@ -1,6 +1,6 @@
 """Fig. 5: burst sizes against their start time in one run (burst_series_<limit>.pdf/png).
-Main panel: from shortly before the force peak to the last break; inset: the whole run."""
-from common import LIMITS, dirs, plt, read, read_json, save, select, group_ms
+Main panel: from shortly before the force peak to the last break; right panel: the whole run."""
+from common import legend_outside, LIMITS, dirs, plt, read, read_json, save, select, group_ms
 
 analysis, out = dirs()
 rows = read(analysis, "burst_series.csv")
@@ -20,7 +20,7 @@ for limit in LIMITS:
     t = [r["t_start"] for r in sel]
     s = [r["size"] for r in sel]
     kept = [r["kept"] > 0 for r in sel]
-    fig, ax = plt.subplots()
+    fig, (ax, side) = plt.subplots(1, 2, figsize=(10.5, 4.5), gridspec_kw={"width_ratios": [3, 2]})
     t0 = g["t_peak"] if g.get("t_peak") is not None else min(t)
     t0 = t0 - 0.1 * (g["t_tot"] - t0)
     ax.vlines([x for x, k in zip(t, kept) if k], 0, [y for y, k in zip(s, kept) if k], color="k", lw=0.8)
@@ -32,10 +32,9 @@ for limit in LIMITS:
     ax.set_xlabel(r"$t$ [$\tau$]")
     ax.set_ylabel(r"burst size $\Delta$")
     ax.set_title(f"burst time series, {limit} limit, m = {m:g}, run {sel[0]['run']}, N ≈ {g['N_mean']:.0f}", fontsize=9)
-    ax.legend(loc="upper left")
-    ins = ax.inset_axes([0.08, 0.45, 0.4, 0.35])
-    ins.vlines(t, 0, s, color="k", lw=0.5)
-    ins.set_xlim(0, g["t_tot"] * 1.02)
-    ins.tick_params(labelsize=6)
-    ins.set_title("whole run", fontsize=6)
+    legend_outside(ax)
+    side.vlines(t, 0, s, color="k", lw=0.5)
+    side.set_xlim(0, g["t_tot"] * 1.02)
+    side.set_xlabel(r"$t$ [$\tau$]")
+    side.set_title("whole run", fontsize=8)
     save(fig, out, f"burst_series_{limit}")

@@ -1,7 +1,7 @@
 """Figs. 6, 7: burst-size distributions P(Δ) per m with the MLE of f(Δ) = a Δ^-τ exp(-(Δ/b)^δ)
 on 1..N (burst_size_<limit>), and the data collapse P = Δ̄^β f(Δ/Δ̄^α) with f fitted to the
-collapsed points as the paper did (collapse_<limit>; inset: the raw distributions, as in the paper)."""
-from common import LIMITS, Fits, colours, curve, dirs, plt, pm, points, read, read_json, save, select, system_note, group_ms
+collapsed points as the paper did (collapse_<limit>; beside it: the raw distributions, where the paper has an inset)."""
+from common import legend_outside, LIMITS, Fits, colours, curve, dirs, plt, pm, points, read, read_json, save, select, system_note, group_ms
 
 analysis, out = dirs()
 hist = read(analysis, "burst_size.csv")
@@ -46,7 +46,8 @@ for limit in LIMITS:
     c = fits.get(limit, "all", None, "burst_size", "collapse", "houdayer_hartmann")
     j = fits.get(limit, "all", None, "burst_size", "powerlaw_stretched_cutoff_shared", "mle")
 
-    fig, ax = plt.subplots()
+    # The collapse beside the distributions, where an inset would cover data.
+    fig, (ax, side) = plt.subplots(1, 2, figsize=(10.5, 4.5), gridspec_kw={"width_ratios": [3, 2]})
     raw(ax, limit, ms, cols, True)
     ax.set_xlabel(r"burst size $\Delta$")
     ax.set_ylabel(r"$P(\Delta)$")
@@ -54,15 +55,17 @@ for limit in LIMITS:
     if j:
         title += rf"; shared over m: $\tau$ = {pm(j, 'tau')}, $\delta$ = {pm(j, 'delta')}"
     ax.set_title(title, fontsize=9)
-    ax.legend(loc="lower left", title=system_note(meta, limit), title_fontsize=7)
+    legend_outside(ax, title=system_note(meta, limit), title_fontsize=7)
     if c:
-        ins = ax.inset_axes([0.62, 0.62, 0.36, 0.36])
-        collapsed(ins, limit, ms, cols, small=True)
-        ins.tick_params(labelsize=6)
-        ins.set_title(rf"collapse $\alpha$ = {pm(c, 'alpha')}, $\beta$ = {pm(c, 'beta')}", fontsize=6)
+        collapsed(side, limit, ms, cols, small=True)
+        side.set_xlabel(r"$\Delta/\bar\Delta^{\alpha}$")
+        side.set_ylabel(r"$P(\Delta)\,\bar\Delta^{-\beta}$")
+        side.set_title(rf"collapse $\alpha$ = {pm(c, 'alpha')}, $\beta$ = {pm(c, 'beta')}", fontsize=8)
+    else:
+        side.remove()
     save(fig, out, f"burst_size_{limit}")
 
-    fig, ax = plt.subplots()
+    fig, (ax, side) = plt.subplots(1, 2, figsize=(10.5, 4.5), gridspec_kw={"width_ratios": [3, 2]})
     collapsed(ax, limit, ms, cols)
     ax.set_xlabel(r"$\Delta/\bar\Delta^{\alpha}$")
     ax.set_ylabel(r"$P(\Delta)\,\bar\Delta^{-\beta}$")
@@ -72,9 +75,8 @@ for limit in LIMITS:
                      fontsize=7)
     else:
         ax.set_title(f"{limit}: no collapse (needs ≥ 2 values of m with enough bursts)", fontsize=8)
-    ax.legend(loc="lower left", title=system_note(meta, limit), title_fontsize=7)
-    ins = ax.inset_axes([0.62, 0.62, 0.36, 0.36])
-    raw(ins, limit, ms, cols, False, small=True)
-    ins.tick_params(labelsize=6)
-    ins.set_title(r"$P(\Delta)$", fontsize=6)
+    legend_outside(ax, title=system_note(meta, limit), title_fontsize=7)
+    raw(side, limit, ms, cols, False, small=True)
+    side.set_xlabel(r"burst size $\Delta$")
+    side.set_title(r"$P(\Delta)$ before the collapse", fontsize=8)
     save(fig, out, f"collapse_{limit}")

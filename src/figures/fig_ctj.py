@@ -1,6 +1,6 @@
 """Figs. 11, 12: crack-tip jump lengths p(l_CTJ) over the whole run, per m, with the paper's forms:
 bending a l^-γ + c e^-l/b (a normalised mixture), stretching a l^-γ e^-l/b (ctj_<limit>.pdf/png)."""
-from common import LIMITS, Fits, colours, curve, dirs, plt, pm, points, read, read_json, save, select, system_note, group_ms
+from common import legend_outside, LIMITS, Fits, colours, curve, dirs, plt, pm, points, read, read_json, save, select, system_note, group_ms
 
 analysis, out = dirs()
 hist = read(analysis, "ctj.csv")
@@ -29,5 +29,5 @@ for limit in LIMITS:
     ax.set_ylabel(r"$p(l_{CTJ})$")
     form = r"$a l^{-\gamma} + c e^{-l/b}$" if limit == "bending" else r"$a l^{-\gamma} e^{-l/b}$"
     ax.set_title(f"crack-tip jumps, {limit} limit; fits: {form} (MLE on 1..N)", fontsize=9)
-    ax.legend(loc="lower left", title=system_note(meta, limit), title_fontsize=7)
+    legend_outside(ax, title=system_note(meta, limit), title_fontsize=7)
     save(fig, out, f"ctj_{limit}")

@@ -1,5 +1,5 @@
 """Fig. 4: damage before the force peak D(m), both limits, with D = B + A m^-mu (damage_vs_m.pdf/png)."""
-from common import LIMITS, Fits, curve, dirs, finite, pm, plt, read, read_json, save, select, group_ms
+from common import legend_outside, LIMITS, Fits, curve, dirs, finite, pm, plt, read, read_json, save, select, group_ms
 
 analysis, out = dirs()
 rows = read(analysis, "damage_vs_m.csv")
@@ -24,5 +24,5 @@ if rows:
     ax.set_yscale("log")
     ax.set_xlabel(r"Weibull exponent $m$")
     ax.set_ylabel(r"damage at the force peak $D$")
-    ax.legend()
+    legend_outside(ax)
     save(fig, out, "damage_vs_m")

@@ -1,6 +1,6 @@
 """Fig. 15: damage profile d(r) ahead of the tip when the crack first spans L_c/2, r/L_c, per m,
 with the binomial MLE of A r^-ρ e^-r/r0 (damage_profile_<limit>.pdf/png)."""
-from common import LIMITS, Fits, colours, curve, dirs, finite, plt, pm, read, read_json, save, select, system_note, group_ms
+from common import legend_outside, LIMITS, Fits, colours, curve, dirs, finite, plt, pm, read, read_json, save, select, system_note, group_ms
 
 analysis, out = dirs()
 rows = read(analysis, "damage_profile.csv")
@@ -26,5 +26,5 @@ for limit in LIMITS:
     ax.set_xlabel(r"$r/L_c$")
     ax.set_ylabel(r"$d(r)$")
     ax.set_title(f"damage ahead of the tip at crack = L_c/2, {limit} limit", fontsize=9)
-    ax.legend(loc="lower left", title=system_note(meta, limit), title_fontsize=7)
+    legend_outside(ax, title=system_note(meta, limit), title_fontsize=7)
     save(fig, out, f"damage_profile_{limit}")

@@ -1,5 +1,5 @@
 """Fig. 3: F/F_max against t of one representative run per m (force_<limit>.pdf/png)."""
-from common import LIMITS, colours, dirs, plt, read, read_json, save, select, system_note, group_ms
+from common import legend_outside, LIMITS, colours, dirs, plt, read, read_json, save, select, system_note, group_ms
 
 analysis, out = dirs()
 rows = read(analysis, "force.csv")
@@ -24,5 +24,5 @@ for limit in LIMITS:
     ax.set_ylabel(r"$F/F_{max}$")
     ax.set_ylim(bottom=0)
     ax.set_title(f"loading curve, {limit} limit (dotted: smoothed peak, dashed: $t_{{tot}}$)", fontsize=9)
-    ax.legend(title=system_note(meta, limit), title_fontsize=7)
+    legend_outside(ax, title=system_note(meta, limit), title_fontsize=7)
     save(fig, out, f"force_{limit}")

@@ -1,7 +1,7 @@
 """Figs. 13, 14: nucleation lengths p(l_nucl) (FPZ extension by a break beyond it, sampled while
 the crack spans 0.4–0.6 L_c) against l_nucl/L_c, per m, with the pooled fit of l^-κ e^-l/b
 (nucleation_<limit>.pdf/png)."""
-from common import LIMITS, Fits, colours, curve, dirs, plt, pm, points, read, read_json, save, select, system_note, group_ms
+from common import legend_outside, LIMITS, Fits, colours, curve, dirs, plt, pm, points, read, read_json, save, select, system_note, group_ms
 
 analysis, out = dirs()
 hist = read(analysis, "nucleation.csv")
@@ -31,5 +31,5 @@ for limit in LIMITS:
     ax.set_xlabel(r"$l_{nucl}/L_c$")
     ax.set_ylabel(r"$p(l_{nucl}/L_c)$")
     ax.set_title(f"nucleation lengths at crack ≈ L_c/2, {limit} limit", fontsize=9)
-    ax.legend(loc="lower left", title=system_note(meta, limit), title_fontsize=7)
+    legend_outside(ax, title=system_note(meta, limit), title_fontsize=7)
     save(fig, out, f"nucleation_{limit}")

@@ -1,7 +1,7 @@
 """Figs. 8, 9: waiting-time distributions P(T) (end-to-start, unfiltered burst sequence) per m.
 Main panel: low disorder (m above the split) with the pooled MLE of f on T ≥ T_min; inset: high
 disorder with its own pooled fit (waiting_time_<limit>.pdf/png)."""
-from common import LIMITS, Fits, colours, curve, dirs, plt, pm, points, read, read_json, save, select, system_note, group_ms
+from common import legend_outside, LIMITS, Fits, colours, curve, dirs, plt, pm, points, read, read_json, save, select, system_note, group_ms
 
 analysis, out = dirs()
 hist = read(analysis, "waiting_time.csv")
@@ -36,7 +36,11 @@ for limit in LIMITS:
     low = [m for m in ms if m > split]
     high = [m for m in ms if m <= split]
     main, inset = (low, high) if low else (high, [])
-    fig, ax = plt.subplots()
+    # The high-disorder distributions beside the low-disorder ones, where an inset would cover data.
+    if inset:
+        fig, (ax, ins) = plt.subplots(1, 2, figsize=(10.5, 4.5), gridspec_kw={"width_ratios": [3, 2]})
+    else:
+        fig, ax = plt.subplots()
     panel(ax, limit, main, [cols[m] for m in main], "low" if low else "high")
     ax.set_xlabel(r"waiting time $T$ [$\tau$]")
     ax.set_ylabel(r"$P(T)$")
@@ -45,11 +49,11 @@ for limit in LIMITS:
                  f"{limit} limit: high disorder (m ≤ {split:g})", fontsize=9)
     if pa:
         ax.text(0.02, 0.02, rf"all m: $\tau_T$ = {pm(pa, 'tau')}", transform=ax.transAxes, fontsize=7)
-    ax.legend(loc="lower left", bbox_to_anchor=(0.0, 0.06), title=system_note(meta, limit), title_fontsize=7)
+    legend_outside(ax, title=system_note(meta, limit), title_fontsize=7)
     if inset:
-        ins = ax.inset_axes([0.6, 0.6, 0.38, 0.38])
         panel(ins, limit, inset, [cols[m] for m in inset], "high", small=True)
-        ins.tick_params(labelsize=6)
+        ins.set_xlabel(r"waiting time $T$ [$\tau$]")
+        legend_outside(ins)
         ph = fits.get(limit, "high", None, "waiting_time", "powerlaw_stretched_cutoff", "mle")
-        ins.set_title(rf"high disorder (m ≤ {split:g})" + (rf": $\tau_T$ = {pm(ph, 'tau')}" if ph else ""), fontsize=6)
+        ins.set_title(rf"high disorder (m ≤ {split:g})" + (rf": $\tau_T$ = {pm(ph, 'tau')}" if ph else ""), fontsize=8)
     save(fig, out, f"waiting_time_{limit}")

@@ -2,14 +2,21 @@
 """docs/validation.md from the analyses of the committed ensembles (issue 17).
 
     validation_page.py OUT.md VERDICTS.json LABEL=ANALYSIS_DIR [LABEL=ANALYSIS_DIR ...]
-                       [--second LABEL=ANALYSIS_DIR]
+                       [--second LABEL=ANALYSIS_DIR] [--scaling-figure STEM]
 
 Each LABEL=ANALYSIS_DIR is the output of `crackle analyze` for one bar size (the primary burst
 window); the table has one column per size, in the order given. --second adds one column from
 another analysis (the paper's window t_corr = 10 Δt) for the rows whose definition depends on the
 burst window. VERDICTS.json maps "ID quantity" (or "ID") to the verdict text of that row; rows
 without a verdict say so. Values whose fit is not a result (degenerate, failed) are in parentheses.
+
+@SCALING@ becomes the finite-size scaling of the cutoffs (beyond the paper): per (limit, m) and
+size, the mean largest burst per run <Δ_max> and the fitted burst-size cutoff b, and the exponent
+φ of <Δ_max> ∝ N^φ from the sizes with at least MIN_RUNS runs. --scaling-figure STEM also draws
+<Δ_max>/N against N (STEM.png, STEM.pdf, STEM.caption.md).
 """
+import csv
+import random
 import json
 import math
 import os
@@ -55,9 +62,133 @@ def auto_verdict(r):
     return ""
 
 
+MIN_RUNS = 3  # runs per (limit, m) for a size to enter the scaling fit
+
+
+def largest_bursts(path):
+    """{(limit, m): [largest kept burst of each run]} from runs.csv (column delta_max)."""
+    best = {}
+    with open(os.path.join(path, "runs.csv"), newline="") as f:
+        for r in csv.DictReader(f):
+            best.setdefault((r["limit"], float(r["m"])), []).append(int(r["delta_max"]))
+    return best
+
+
+def mean_and_boot(xs, reps=400, seed=1):
+    """Mean and its bootstrap-over-runs standard error (nan for one run)."""
+    n = len(xs)
+    mean = sum(xs) / n
+    if n < 2:
+        return mean, float("nan")
+    rng = random.Random(seed)
+    ms = []
+    for _ in range(reps):
+        ms.append(sum(xs[rng.randrange(n)] for _ in range(n)) / n)
+    mu = sum(ms) / reps
+    return mean, math.sqrt(sum((m - mu) ** 2 for m in ms) / (reps - 1))
+
+
+def scaling(sizes, figure=None):
+    """The finite-size table (markdown) and, with figure, the plot of <Δ_max>/N against N."""
+    data = {}  # (limit, m) -> [(label, N, runs, mean, err, b, b_err)]
+    for lab, a, _, _ in sizes:
+        path = a["_path"]
+        big = largest_bursts(path)
+        n_of = {(g["limit"], float(g["m"])): g["N_mean"] for g in a["groups"]}
+        cut = {}
+        for f in a["fits"]:
+            if f["observable"] == "burst_size" and f["model"] == "powerlaw_stretched_cutoff" and f["method"] == "mle":
+                b = f["params"].get("b", {})
+                degen = f.get("extra", {}).get("degenerate", {})
+                if "b" in degen or b.get("value") is None:
+                    continue  # no cutoff resolved
+                # δ at its upper bound: a sharp cutoff at b (the burst sizes end there)
+                cut[(f["limit"], float(f["m"]))] = (b.get("value"), b.get("se_boot"), "delta" in degen and f["params"]["delta"]["value"] > 1)
+        for key, xs in big.items():
+            mean, err = mean_and_boot(xs)
+            b, be, sharp = cut.get(key, (None, None, False))
+            be = (be, sharp)
+            data.setdefault(key, []).append((lab, n_of.get(key, float("nan")), len(xs), mean, err, b, be))
+    lines = ["| limit | m | " + " | ".join(f"{lab}: N, runs, ⟨Δ_max⟩, b" for lab, _, _, _ in sizes) + " | φ (⟨Δ_max⟩ ∝ N^φ) |",
+             "|" + "---|" * (3 + len(sizes))]
+    labels = [lab for lab, _, _, _ in sizes]
+
+    def num(v, e=None, d=3):
+        if v is None or not isinstance(v, (int, float)) or not math.isfinite(v):
+            return "–"
+        out = f"{v:.{d}g}"
+        if e is not None and isinstance(e, (int, float)) and math.isfinite(e):
+            out += f" ± {e:.2g}"
+        return out
+
+    phis = {}
+    for key in sorted(data):
+        rows = {r[0]: r for r in data[key]}
+        cells = []
+        for lab in labels:
+            r = rows.get(lab)
+            if r is None:
+                cells.append("–")
+                continue
+            b_err, sharp = r[6]
+            cells.append(f"{r[1]:.0f}, {r[2]}, {num(r[3], r[4])}, {num(r[5], b_err)}{' (sharp)' if sharp and r[5] else ''}")
+        pts = [r for r in data[key] if r[2] >= MIN_RUNS and math.isfinite(r[4]) and r[4] > 0 and r[3] > 0]
+        phi = "–"
+        if len(pts) >= 2:
+            # weighted least squares of log <Δ_max> on log N, weights from the bootstrap errors
+            xs = [math.log(r[1]) for r in pts]
+            ys = [math.log(r[3]) for r in pts]
+            ws = [(r[3] / r[4]) ** 2 for r in pts]
+            sw = sum(ws)
+            xm = sum(w * x for w, x in zip(ws, xs)) / sw
+            ym = sum(w * y for w, y in zip(ws, ys)) / sw
+            sxx = sum(w * (x - xm) ** 2 for w, x in zip(ws, xs))
+            slope = sum(w * (x - xm) * (y - ym) for w, x, y in zip(ws, xs, ys)) / sxx
+            phis[key] = (slope, math.sqrt(1.0 / sxx))
+            phi = f"{slope:.2f} ± {math.sqrt(1.0 / sxx):.2f} ({len(pts)} sizes)"
+        lines.append(f"| {key[0]} | {key[1]:g} | " + " | ".join(cells) + f" | {phi} |")
+    if figure:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        fig, axes = plt.subplots(1, 2, figsize=(9, 3.6), sharey=True)
+        for ax, lim in zip(axes, ("stretching", "bending")):
+            keys = sorted(k for k in data if k[0] == lim)
+            cmap = plt.get_cmap("viridis")
+            for i, key in enumerate(keys):
+                pts = sorted(data[key], key=lambda r: r[1])
+                ns = [r[1] for r in pts]
+                ys = [r[3] / r[1] for r in pts]
+                es = [(r[4] / r[1]) if math.isfinite(r[4]) else 0.0 for r in pts]
+                ax.errorbar(ns, ys, yerr=es, marker="o", ms=4, capsize=2, color=cmap(i / max(1, len(keys) - 1)),
+                            label=f"m = {key[1]:g}")
+            ax.set_xscale("log")
+            ax.set_xlabel("N (weak-line beams)")
+            ax.set_title(f"{lim} limit")
+            ax.grid(alpha=0.3, which="both")
+        axes[0].set_ylabel("⟨Δ_max⟩ / N")
+        axes[0].set_ylim(0, 1.05)
+        handles, labs = axes[1].get_legend_handles_labels()
+        fig.legend(handles, labs, loc="center left", bbox_to_anchor=(1.0, 0.5), frameon=False)
+        fig.tight_layout()
+        for ext in ("png", "pdf"):
+            fig.savefig(f"{figure}.{ext}", dpi=150, bbox_inches="tight")
+        plt.close(fig)
+        sizes_txt = ", ".join(f"{lab} (N ≈ {sum(r[1] for v in data.values() for r in v if r[0] == lab) / max(1, sum(1 for v in data.values() for r in v if r[0] == lab)):.0f})" for lab in labels)
+        with open(f"{figure}.caption.md", "w") as f:
+            f.write("**Finite-size scaling of the largest burst** (beyond the paper). The mean over runs of the "
+                    "largest burst of each run, divided by the number N of weak-line beams, against N, per "
+                    f"Weibull shape m, for the sizes {sizes_txt}. Error bars: bootstrap over runs (none for a "
+                    "single run). A constant ⟨Δ_max⟩/N means the largest burst is a fixed fraction of the weak "
+                    "line (φ = 1); the exponents φ are in docs/validation.md, section Finite-size scaling. "
+                    "Quasi-static driving, burst window t_corr = 5 τ, the coherence filter applied.\n")
+    return "\n".join(lines), phis
+
+
 def load(spec):
     label, path = spec.split("=", 1)
     a = json.load(open(os.path.join(path, "analysis.json")))
+    a["_path"] = path
     rows = {}
     order = []
     for r in a["validation"]:
@@ -71,6 +202,11 @@ def load(spec):
 def main(argv):
     args = [x for x in argv[1:]]
     second = None
+    figure = None
+    if "--scaling-figure" in args:
+        i = args.index("--scaling-figure")
+        figure = args[i + 1]
+        del args[i:i + 2]
     if "--second" in args:
         i = args.index("--second")
         second = load(args[i + 1])
@@ -110,7 +246,8 @@ def main(argv):
             ms = ", ".join(f"{m:g}" for m in info.get("m", []))
             ens.append(f"| {lab} | {lim} | {info['L']:g} × {info['L_c']:g} l_p | {info['N_mean']:.0f} | {info['runs']} | {ms} | {info['system']} |")
     text = open(out + ".in").read() if os.path.exists(out + ".in") else "# Validation\n\n@ENSEMBLE@\n\n@TABLE@\n"
-    text = text.replace("@ENSEMBLE@", "\n".join(ens)).replace("@TABLE@", "\n".join(lines))
+    table, _ = scaling(sizes, figure)
+    text = text.replace("@ENSEMBLE@", "\n".join(ens)).replace("@TABLE@", "\n".join(lines)).replace("@SCALING@", table)
     open(out, "w").write(text)
     return 0
 

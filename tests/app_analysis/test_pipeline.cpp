@@ -116,6 +116,9 @@ TEST(Pipeline, HandMadeRunGivesTheCountedAnswers) {
                         "nucleation.csv", "damage_profile.csv", "damage_vs_m.csv", "force.csv", "burst_series.csv",
                         "curves.csv", "fits.csv", "burst_size_collapse.csv"})
     EXPECT_TRUE(fs::exists(d / "analysis" / f)) << f;
+  const auto runs_rows = read_csv(d / "analysis" / "runs.csv");
+  ASSERT_EQ(runs_rows.size(), 1u);
+  EXPECT_EQ(runs_rows[0].at("delta_max"), "2");  // the largest kept burst
   const auto groups = read_csv(d / "analysis" / "groups.csv");
   ASSERT_EQ(groups.size(), 1u);
   EXPECT_EQ(groups[0].at("limit"), "stretching");

@@ -32,5 +32,5 @@ find "$ROOT/media/figures" -maxdepth 1 \( -name '*.png' -o -name '*.pdf' -o -nam
 "$CRACKLE" figures "$ENS/ci" --analysis "$OUT/ci" -o "$ROOT/media/figures" ${FRAMES:+--frames "$FRAMES"} -q
 echo "== docs/validation.md"
 "$PY" "$ROOT/src/figures/validation_page.py" "$ROOT/docs/validation.md" "$ROOT/docs/data/validation_verdicts.json" \
-  "${args[@]}" --second "CI bar, 10 Δt=$OUT/ci_10dt"
+  "${args[@]}" --second "CI bar, 10 Δt=$OUT/ci_10dt" --scaling-figure "$ROOT/media/figures/finite_size_largest_burst"
 echo "analyses in $OUT"
