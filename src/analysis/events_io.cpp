@@ -126,11 +126,14 @@ std::vector<BreakEvent> read_events_csv(const std::string& path) {
   return read_events_csv(f);
 }
 
+std::string events_csv_row(const BreakEvent& e) {
+  return fmt::format("{},{:.17g},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{},{:.17g}\n", e.step, e.t, e.beam, e.rank, e.y,
+                     e.eps, e.theta1, e.theta2, static_cast<int>(e.mode), e.energy);
+}
+
 void write_events_csv(std::ostream& out, const std::vector<BreakEvent>& events) {
-  out << "step,t,beam,rank,y,eps,theta1,theta2,mode,energy\n";
-  for (const auto& e : events)
-    out << fmt::format("{},{:.17g},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{},{:.17g}\n", e.step, e.t, e.beam,
-                       e.rank, e.y, e.eps, e.theta1, e.theta2, static_cast<int>(e.mode), e.energy);
+  out << events_csv_header;
+  for (const auto& e : events) out << events_csv_row(e);
 }
 
 void write_events_csv(const std::string& path, const std::vector<BreakEvent>& events) {
@@ -161,11 +164,17 @@ std::vector<ForceSample> read_force_csv(const std::string& path) {
 void write_force_csv(std::ostream& out, const std::vector<ForceSample>& samples) {
   // The equilibrium column only where a run has equilibria (the quasi-static driving).
   const bool eq = std::any_of(samples.begin(), samples.end(), [](const ForceSample& s) { return s.equilibrium; });
-  out << "step,t,deflection,f_elastic,f_damping" << (eq ? ",equilibrium\n" : "\n");
-  for (const auto& s : samples) {
-    out << fmt::format("{},{:.17g},{:.17g},{:.17g},{:.17g}", s.step, s.t, s.deflection, s.f_elastic, s.f_damping);
-    out << (eq ? (s.equilibrium ? ",1\n" : ",0\n") : "\n");
-  }
+  out << force_csv_header(eq);
+  for (const auto& s : samples) out << force_csv_row(s, eq);
+}
+
+std::string force_csv_header(bool equilibrium_column) {
+  return std::string("step,t,deflection,f_elastic,f_damping") + (equilibrium_column ? ",equilibrium\n" : "\n");
+}
+
+std::string force_csv_row(const ForceSample& s, bool equilibrium_column) {
+  return fmt::format("{},{:.17g},{:.17g},{:.17g},{:.17g}", s.step, s.t, s.deflection, s.f_elastic, s.f_damping) +
+         (equilibrium_column ? (s.equilibrium ? ",1\n" : ",0\n") : "\n");
 }
 
 void write_force_csv(const std::string& path, const std::vector<ForceSample>& samples) {

@@ -20,12 +20,19 @@ using model::ForceSample;
 std::vector<BreakEvent> read_events_csv(std::istream& in);
 std::vector<BreakEvent> read_events_csv(const std::string& path);
 void write_events_csv(std::ostream& out, const std::vector<BreakEvent>& events);
+/// The header and one row of events.csv, as write_events_csv writes them (for streaming writers).
+inline constexpr const char* events_csv_header = "step,t,beam,rank,y,eps,theta1,theta2,mode,energy\n";
+std::string events_csv_row(const BreakEvent& e);
 void write_events_csv(const std::string& path, const std::vector<BreakEvent>& events);
 
 /// force.csv: step,t,deflection,f_elastic,f_damping (header matched by name; step and t required).
 std::vector<ForceSample> read_force_csv(std::istream& in);
 std::vector<ForceSample> read_force_csv(const std::string& path);
 void write_force_csv(std::ostream& out, const std::vector<ForceSample>& samples);
+/// The header and one row of force.csv; `equilibrium_column` as write_force_csv decides it (some
+/// sample is an equilibrium: the quasi-static driving).
+std::string force_csv_header(bool equilibrium_column);
+std::string force_csv_row(const ForceSample& s, bool equilibrium_column);
 void write_force_csv(const std::string& path, const std::vector<ForceSample>& samples);
 
 /// A tidy table: named columns of doubles, one observation per row. Written as CSV with

@@ -627,13 +627,22 @@ std::vector<fs::path> find_run_dirs(const fs::path& root, const fs::path& exclud
   if (!fs::is_directory(root)) throw std::runtime_error(root.string() + ": not a folder");
   std::error_code ec;
   const fs::path ex = exclude.empty() ? fs::path() : fs::weakly_canonical(exclude, ec);
+  const fs::path root_name = root.filename().empty() ? root.parent_path().filename() : root.filename();
+  if (root_name.string().ends_with(".partial"))
+    throw std::runtime_error(fmt::format(
+        "{}: an incomplete run (a run is renamed from DIR.partial to DIR only when it finishes; this one was "
+        "interrupted, failed or killed{}): not counted. Run it again, or analyze the folder of complete runs",
+        root.string(), fs::exists(root / "summary.json") ? "" : ", and has no summary.json"));
   if (is_run(root)) return {root};
+  std::size_t incomplete = 0;
+  fs::path first_incomplete;
   for (auto it = fs::recursive_directory_iterator(root, fs::directory_options::skip_permission_denied);
        it != fs::recursive_directory_iterator(); ++it) {
     if (!it->is_directory()) continue;
     const fs::path p = it->path();
     const std::string name = p.filename().string();
     if (name.size() > 8 && name.ends_with(".partial")) {
+      if (incomplete++ == 0) first_incomplete = p;
       it.disable_recursion_pending();
       continue;
     }
@@ -646,6 +655,9 @@ std::vector<fs::path> find_run_dirs(const fs::path& root, const fs::path& exclud
       it.disable_recursion_pending();
     }
   }
+  if (incomplete > 0)
+    std::fprintf(stderr, "crackle analyze: note: %zu incomplete run(s) not counted (DIR.partial: interrupted, failed or killed), e.g. %s\n",
+                 incomplete, first_incomplete.c_str());
   std::sort(out.begin(), out.end());
   return out;
 }

@@ -3,7 +3,10 @@
 // rendered frames and a movie.
 #include <fmt/format.h>
 
+#include <signal.h>
+
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -26,15 +29,102 @@
 namespace crackle::app {
 namespace {
 
-void write_energy_csv(const std::filesystem::path& path, const std::vector<physics::EnergyReport>& rows) {
-  std::ofstream out(path);
-  out << "t,kinetic,beam_elastic,contact_elastic,plate_work,dissipated,released,residual\n";
-  for (const auto& e : rows)
-    out << fmt::format("{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.6g}\n", e.t,
-                       e.kinetic, e.beam_elastic, e.contact_elastic, e.plate_work, e.dissipated,
-                       e.released, e.residual());
-  if (!out) throw std::runtime_error(path.string() + ": write failed");
+std::string energy_csv_row(const physics::EnergyReport& e) {
+  return fmt::format("{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.6g}\n", e.t, e.kinetic,
+                     e.beam_elastic, e.contact_elastic, e.plate_work, e.dissipated, e.released, e.residual());
 }
+
+/// The run's logs, written as the run goes (issue 18: nothing lost when a run is killed):
+/// events.csv gets every break and is flushed after each step that broke a beam; force.csv and
+/// energy.csv get their rows as they are sampled and are flushed at least every
+/// `kFlushSeconds` of wall time. The bytes are those of analysis::write_events_csv and
+/// write_force_csv on the whole run.
+class RunLogs {
+ public:
+  static constexpr double kFlushSeconds = 2.0;
+
+  RunLogs(const std::filesystem::path& dir, bool equilibrium_column)
+      : dir_(dir), eq_(equilibrium_column), events_(open("events.csv")), force_(open("force.csv")),
+        energy_(open("energy.csv")) {
+    events_ << analysis::events_csv_header;
+    force_ << analysis::force_csv_header(eq_);
+    energy_ << "t,kinetic,beam_elastic,contact_elastic,plate_work,dissipated,released,residual\n";
+    flush_all();
+  }
+
+  /// Appends what is new in the run's vectors since the last call.
+  void update(const std::vector<model::BreakEvent>& events, const std::vector<model::ForceSample>& force,
+              const std::vector<physics::EnergyReport>& energy) {
+    const bool broke = events.size() > n_events_;
+    for (; n_events_ < events.size(); ++n_events_) events_ << analysis::events_csv_row(events[n_events_]);
+    for (; n_force_ < force.size(); ++n_force_) force_ << analysis::force_csv_row(force[n_force_], eq_);
+    for (; n_energy_ < energy.size(); ++n_energy_) energy_ << energy_csv_row(energy[n_energy_]);
+    if (broke) flush(events_, "events.csv");
+    const auto now = Clock::now();
+    if (std::chrono::duration<double>(now - last_flush_).count() >= kFlushSeconds) {
+      flush(force_, "force.csv");
+      flush(energy_, "energy.csv");
+      last_flush_ = now;
+    }
+  }
+
+  void close() {
+    flush_all();
+    for (auto* f : {&events_, &force_, &energy_}) f->close();
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+
+  std::ofstream open(const char* name) {
+    std::ofstream f(dir_ / name, std::ios::binary | std::ios::trunc);
+    if (!f) throw std::runtime_error(fmt::format("{}: cannot write", (dir_ / name).string()));
+    return f;
+  }
+  void flush(std::ofstream& f, const char* name) {
+    f.flush();
+    if (!f) throw std::runtime_error(fmt::format("{}: write failed", (dir_ / name).string()));
+  }
+  void flush_all() {
+    flush(events_, "events.csv");
+    flush(force_, "force.csv");
+    flush(energy_, "energy.csv");
+    last_flush_ = Clock::now();
+  }
+
+  std::filesystem::path dir_;
+  bool eq_;
+  std::ofstream events_, force_, energy_;
+  std::size_t n_events_ = 0, n_force_ = 0, n_energy_ = 0;
+  Clock::time_point last_flush_ = Clock::now();
+};
+
+/// SIGINT and SIGTERM (a batch system's kill) end the run at the next step or equilibrium: the
+/// logs are closed, summary.json says the run was interrupted and why, DIR.partial stays.
+volatile std::sig_atomic_t g_stop_signal = 0;
+
+extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
+
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
 
 /// Expected duration of a run, for spreading frames over it: t_max when set; otherwise a
 /// beam-theory estimate of the time at which the bottom fibre reaches 1.5 λ_ε (three-point
@@ -147,6 +237,8 @@ int cmd_run(const CommonOptions& opt) {
   std::vector<physics::EnergyReport> energy;
   const auto force_every = static_cast<std::uint64_t>(def.output.force_every);
   const auto energy_every = static_cast<std::uint64_t>(def.output.energy_every);
+  RunLogs logs(out.path(), driver != nullptr);  // force.csv has the equilibrium column iff quasi-static
+  const StopSignals signals;
   Progress progress(opt.quiet);
   force.push_back(world.force_sample());
   force.back().equilibrium = driver != nullptr;  // the unloaded bar
@@ -164,7 +256,8 @@ int cmd_run(const CommonOptions& opt) {
     fn();
     acc += std::chrono::duration<double>(Clock::now() - t0).count();
   };
-  while (!world.finished()) {
+  logs.update(world.events(), force, energy);
+  while (!world.finished() && g_stop_signal == 0) {
     // One integrated step, or (quasi-static driving) one equilibrium: a relaxation after an
     // avalanche or a load advance to the next break, sampled as a whole.
     const bool eq = driver && driver->advance() == physics::QuasiStaticDriver::Did::equilibrium;
@@ -187,6 +280,7 @@ int cmd_run(const CommonOptions& opt) {
     if (frames && ((step_sample && s % frame_every == 0) || last || (broke && def.render.on_breaks) ||
                    (driver && eq && equilibria % qs_spread(def.render.frames) == 0)))
       timed(render_s, [&] { frames->add(world.snapshot(force)); });
+    logs.update(world.events(), force, energy);
     if ((driver ? (calls & 255) == 0 || eq : (s & 255) == 0)) {
       const double frac_t = driver ? 0.0 : std::min(1.0, world.time() / t_limit);
       const double frac_b = static_cast<double>(world.broken_count()) / static_cast<double>(std::max<std::size_t>(1, world.breakable_count()));
@@ -201,14 +295,23 @@ int cmd_run(const CommonOptions& opt) {
   if (frames) timed(render_s, [&] { frames->close(); });
   const double wall = progress.elapsed();
 
-  analysis::write_events_csv((out.path() / "events.csv").string(), world.events());
-  analysis::write_force_csv((out.path() / "force.csv").string(), force);
-  write_energy_csv(out.path() / "energy.csv", energy);
+  const int stop_signal = g_stop_signal;
+  if (stop_signal != 0) {
+    // The last state goes into the logs as it is, marked by the summary as interrupted.
+    force.push_back(world.force_sample());
+    energy.push_back(world.energy());
+  }
+  logs.update(world.events(), force, energy);
+  logs.close();
 
   nlohmann::json j;
   j["scene"] = def.run.name;
   j["specimen"] = specimen_summary(sp);
-  j["stop_reason"] = world.reason();
+  const char* signal_name = stop_signal == SIGINT ? "SIGINT" : "SIGTERM";
+  j["stop_reason"] = stop_signal != 0 ? fmt::format("interrupted by {}", signal_name) : world.reason();
+  if (stop_signal != 0)
+    j["interrupted"] = {{"signal", signal_name}, {"step", world.step_count()}, {"t", world.time()},
+                        {"broken", world.broken_count()}};
   j["steps"] = world.step_count();
   j["dt"] = world.dt();
   const auto& ts = world.time_step_info();
@@ -268,9 +371,18 @@ int cmd_run(const CommonOptions& opt) {
   j["output_seconds"] = {{"vtu", vtu_s}, {"render", render_s}, {"share", (vtu_s + render_s) / wall}};
   io::write_text_atomic(out.path() / "summary.json", j.dump(2) + "\n");
 
+  if (stop_signal != 0) {
+    out.keep();  // never renamed: DIR.partial holds everything computed until the signal
+    std::fprintf(stderr, "crackle run: interrupted by %s at step %llu (t = %.6g τ, %zu/%zu beams broken); "
+                 "the results so far are in %s/\n", signal_name, static_cast<unsigned long long>(world.step_count()),
+                 world.time(), world.broken_count(), world.breakable_count(), out.path().c_str());
+    return 128 + stop_signal;
+  }
   if (world.unstable()) {
-    std::fprintf(stderr, "crackle run: error: %s\n", world.reason().c_str());
-    return 1;  // the partial folder is removed: no output is presented as whole
+    out.keep();  // not renamed, so never presented as whole; kept for the post-mortem
+    std::fprintf(stderr, "crackle run: error: %s\n  the results until then are in %s/ (not a complete run)\n",
+                 world.reason().c_str(), out.path().c_str());
+    return 1;
   }
   out.commit();
   if (!opt.quiet)

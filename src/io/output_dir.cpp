@@ -23,7 +23,7 @@ OutputDir::OutputDir(fs::path final_dir) : final_(std::move(final_dir)) {
 }
 
 OutputDir::~OutputDir() {
-  if (!committed_) {
+  if (!committed_ && !kept_) {
     std::error_code ec;
     fs::remove_all(partial_, ec);
   }

@@ -21,10 +21,13 @@ class OutputDir {
   [[nodiscard]] const std::filesystem::path& final_path() const { return final_; }
   /// Replace any previous output folder with the completed one.
   void commit();
+  /// Leave `final_dir.partial/` as it is (an interrupted or failed run): neither renamed nor removed.
+  void keep() { kept_ = true; }
 
  private:
   std::filesystem::path final_, partial_;
   bool committed_ = false;
+  bool kept_ = false;
 };
 
 /// Write text to `path` atomically (temporary file, then rename).

@@ -125,6 +125,13 @@ World::World(const model::Specimen& sp, const scene::SceneDef& def) : sp_(sp), d
         def.source, ts_.dt_crit, ts_.omega_max, def.integrator.scheme, ts_.h_crit, ts_.zeta,
         def.integrator.dt));
 
+  if (def.plates.driving == "speed" && def.effects.plates && def.plates.speed * ts_.dt > def.plates.max_step_move)
+    throw scene::SceneError(fmt::format(
+        "{}: key 'plates.speed': expected at most plates.max_step_move / Δt = {:.4g} / {:.4g} τ = {:.4g} l_p/τ "
+        "(the loading plate may move at most {:.4g} l_p per step, docs/model.md #30), got {:.4g}",
+        def.source, def.plates.max_step_move, ts_.dt, def.plates.max_step_move / ts_.dt, def.plates.max_step_move,
+        def.plates.speed));
+
 #ifdef _OPENMP
   if (def.run.threads > 0) omp_set_num_threads(static_cast<int>(def.run.threads));
 #endif
@@ -320,6 +327,13 @@ void World::step() {
     stop_reason_ = "t_max reached";
   else if (step_ >= static_cast<std::uint64_t>(def_.run.max_steps))
     stop_reason_ = "max_steps reached";
+  else if (plate_disp_ > sp_.height && def_.effects.plates)
+    // The loading plate has moved the bar's height: past the bar, nothing more can load it.
+    stop(fmt::format("{}: the loading plate has moved {:.4g} l_p, more than the bar's height {:.4g} l_p, with {} of {} "
+                     "weak-line beams broken: the run can no longer end by breaking (check plates.speed, the "
+                     "thresholds, and effects.breaking)",
+                     def_.source, plate_disp_, sp_.height, n_broken_, breakable_rank_.size()),
+         true);
   if ((step_ & 63) == 0 || finished()) check_health();
 }
 

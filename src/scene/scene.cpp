@@ -89,6 +89,7 @@ const std::vector<KeySpec>& key_specs() {
       spec("plates", &S::plates, "support_inset", &PlatesDef::support_inset, "l_p", "support plate centres at x = inset and x = L - inset", at_least(0)),
       spec("plates", &S::plates, "load_offset", &PlatesDef::load_offset, "l_p", "loading plate centre at x = L/2 + offset"),
       spec("plates", &S::plates, "speed", &PlatesDef::speed, "l_p/τ", "speed v0 of the loading plate", above(0)),
+      spec("plates", &S::plates, "max_step_move", &PlatesDef::max_step_move, "l_p", "driving = speed: a run is refused when v0 Δt exceeds this, the plate's move per step (half the largest plate overlap of the shipped runs, docs/model.md #30)", {0.0, 1.0, true}),
       spec("plates", &S::plates, "ramp_time", &PlatesDef::ramp_time, "τ", "the plate speed rises smoothly, v0 (1 − cos(π t/T_r))/2, over this time; 0 = at once", at_least(0)),
       spec("plates", &S::plates, "friction", &PlatesDef::friction, "-", "Coulomb coefficient between plates and grains", at_least(0)),
       spec("plates", &S::plates, "driving", &PlatesDef::driving, "-", "speed: the top plate moves at v0, every step integrated; quasi_static: the v0 → 0 limit (equilibrium between avalanches, the plate advanced straight to the next break, avalanches integrated with the plate held; docs/model.md #24)", {}, {"speed", "quasi_static"}),
@@ -353,6 +354,9 @@ SceneDef parse_scene(const std::string& text, const std::string& name,
 }
 
 SceneDef load_scene(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec))
+    throw SceneError(fmt::format("{}: is a folder; expected a scene file (TOML), e.g. scenes/demo.toml", file.string()));
   std::ifstream in(file, std::ios::binary);
   if (!in) throw SceneError(fmt::format("{}: cannot open scene file", file.string()));
   std::stringstream ss;

@@ -57,6 +57,7 @@ struct BreakingDef {
 
 struct PlatesDef {
   double side = 5.0;                 ///< S [l_p]
+  double max_step_move = 0.01;       ///< the loading plate's largest move per integrated step [l_p]
   double support_inset = 2.5;        ///< support centres at x = inset and L - inset [l_p]
   double load_offset = 0.0;          ///< top plate centre at x = L/2 + offset [l_p]
   double speed = 3e-4;               ///< v0 of the top plate [l_p/τ]

@@ -1,3 +1,6 @@
 crackle_test(test_cli LABEL scene SOURCES test_cli.cpp LIBS crackle_io nlohmann_json::nlohmann_json VTK::IOXML VTK::CommonDataModel)
 target_compile_definitions(test_cli PRIVATE CRACKLE_EXE="$<TARGET_FILE:crackle>")
 add_dependencies(test_cli crackle)
+crackle_test(test_interrupt LABEL scene SOURCES test_interrupt.cpp LIBS nlohmann_json::nlohmann_json)
+target_compile_definitions(test_interrupt PRIVATE CRACKLE_EXE="$<TARGET_FILE:crackle>")
+add_dependencies(test_interrupt crackle)

@@ -47,6 +47,7 @@ TEST(Cli, BadInputExitsWithCode2AndLeavesNoOutput) {
       {"[plates]\nspeed = -1\n", "", "plates.speed"},                        // range
       {"[breaking]\nm = 0.1\n", "", "breaking.m"},                           // range
       {"", "integrator.dt=10", "integrator.dt"},                            // unstable time step
+      {"", "plates.speed=1e10", "plates.speed"},  // the plate would pass the bar within a step (issue 18)
   };
   for (const auto& c : cases) {
     write(d / "bad.toml", c.text);
@@ -67,6 +68,13 @@ TEST(Cli, BadInputExitsWithCode2AndLeavesNoOutput) {
   const auto r = run("specimen " + (d / "missing.toml").string() + " -o " + (d / "o").string());
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("missing.toml: cannot open"), std::string::npos) << r.output;
+  // A folder is not a scene (it used to run the built-in default, paper-size scene).
+  for (const char* cmd : {"specimen", "run"}) {
+    const auto f = run(std::string(cmd) + " " + d.string() + " -o " + (d / "o").string());
+    EXPECT_EQ(f.code, 2) << f.output;
+    EXPECT_NE(f.output.find("is a folder; expected a scene file"), std::string::npos) << f.output;
+    EXPECT_FALSE(fs::exists(d / "o"));
+  }
 }
 
 TEST(Cli, RefusesToReplaceAFolderThatIsNotCrackleOutput) {
