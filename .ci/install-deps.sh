@@ -24,6 +24,8 @@ PACKAGES=(
   # Without its Recommends: python3-paraview conflicts with python3-vtk9, and is unpacked into a
   # private prefix instead (tests/paraview/setup.sh)
   paraview xvfb xauth
+  # the scene-parser fuzzer (tests/fuzz): clang with libFuzzer and the sanitizers
+  clang libclang-rt-14-dev
 )
 # Only what is missing: on a machine that has everything this is a quick check, so every entry
 # point (.ci/demo, .ci/test, .ci/run) can call it.

@@ -1,0 +1,15 @@
+# The scene fuzzer, built on its own with clang (libFuzzer, ASan, UBSan): only the scene parser
+# and its dependencies. Made and run by tests/fuzz/run_fuzz.sh.
+cmake_minimum_required(VERSION 3.25)
+project(crackle_fuzz LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+find_package(fmt REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+set(ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../../..)
+add_executable(fuzz_scene ${ROOT}/tests/fuzz/fuzz_scene.cpp ${ROOT}/src/scene/scene.cpp)
+target_include_directories(fuzz_scene PRIVATE ${ROOT}/src)
+target_link_libraries(fuzz_scene PRIVATE PkgConfig::TOMLPP fmt::fmt)
+target_compile_options(fuzz_scene PRIVATE -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
+target_link_options(fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined)
