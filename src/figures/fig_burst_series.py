@@ -36,5 +36,6 @@ for limit in LIMITS:
     side.vlines(t, 0, s, color="k", lw=0.5)
     side.set_xlim(0, g["t_tot"] * 1.02)
     side.set_xlabel(r"$t$ [$\tau$]")
+    side.set_ylabel(r"burst size $\Delta$")
     side.set_title("whole run", fontsize=8)
     save(fig, out, f"burst_series_{limit}")

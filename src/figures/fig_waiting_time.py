@@ -53,6 +53,7 @@ for limit in LIMITS:
     if inset:
         panel(ins, limit, inset, [cols[m] for m in inset], "high", small=True)
         ins.set_xlabel(r"waiting time $T$ [$\tau$]")
+        ins.set_ylabel(r"$P(T)$")
         legend_outside(ins)
         ph = fits.get(limit, "high", None, "waiting_time", "powerlaw_stretched_cutoff", "mle")
         ins.set_title(rf"high disorder (m ≤ {split:g})" + (rf": $\tau_T$ = {pm(ph, 'tau')}" if ph else ""), fontsize=8)
