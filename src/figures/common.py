@@ -12,6 +12,7 @@ import sys
 import warnings
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -158,9 +159,15 @@ def legend_outside(ax, **kw):
     return ax.legend(**kw)
 
 
+def main_and_side():
+    """A figure with a main panel and a narrower one beside it, where the paper has an inset (an
+    inset would cover data): (fig, main axes, side axes)."""
+    fig, (ax, side) = plt.subplots(1, 2, figsize=(10.5, 4.5), gridspec_kw={"width_ratios": [3, 2]})
+    return fig, ax, side
+
+
 def _data_points(ax):
     """Display coordinates of every plotted point of ax (lines, markers, error-bar ends)."""
-    import numpy as np
     pts = []
     for line in ax.get_lines():
         x, y = line.get_xdata(orig=False), line.get_ydata(orig=False)
@@ -168,9 +175,12 @@ def _data_points(ax):
             xy = np.column_stack([np.asarray(x, float), np.asarray(y, float)])
         except (TypeError, ValueError):
             continue
-        xy = xy[np.all(np.isfinite(xy), axis=1)]
-        if ax.get_xscale() == "log" or ax.get_yscale() == "log":
-            xy = xy[(xy[:, 0] > 0 if ax.get_xscale() == "log" else True) & (xy[:, 1] > 0 if ax.get_yscale() == "log" else True)]
+        keep = np.all(np.isfinite(xy), axis=1)
+        if ax.get_xscale() == "log":
+            keep &= xy[:, 0] > 0
+        if ax.get_yscale() == "log":
+            keep &= xy[:, 1] > 0
+        xy = xy[keep]
         if len(xy):
             pts.append(line.get_transform().transform(xy))
     for coll in ax.collections:

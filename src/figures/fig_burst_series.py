@@ -1,6 +1,6 @@
 """Fig. 5: burst sizes against their start time in one run (burst_series_<limit>.pdf/png).
 Main panel: from shortly before the force peak to the last break; right panel: the whole run."""
-from common import legend_outside, LIMITS, dirs, plt, read, read_json, save, select, group_ms
+from common import legend_outside, main_and_side, LIMITS, dirs, plt, read, read_json, save, select, group_ms
 
 analysis, out = dirs()
 rows = read(analysis, "burst_series.csv")
@@ -20,7 +20,7 @@ for limit in LIMITS:
     t = [r["t_start"] for r in sel]
     s = [r["size"] for r in sel]
     kept = [r["kept"] > 0 for r in sel]
-    fig, (ax, side) = plt.subplots(1, 2, figsize=(10.5, 4.5), gridspec_kw={"width_ratios": [3, 2]})
+    fig, ax, side = main_and_side()
     t0 = g["t_peak"] if g.get("t_peak") is not None else min(t)
     t0 = t0 - 0.1 * (g["t_tot"] - t0)
     ax.vlines([x for x, k in zip(t, kept) if k], 0, [y for y, k in zip(s, kept) if k], color="k", lw=0.8)

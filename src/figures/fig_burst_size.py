@@ -1,7 +1,7 @@
 """Figs. 6, 7: burst-size distributions P(Δ) per m with the MLE of f(Δ) = a Δ^-τ exp(-(Δ/b)^δ)
 on 1..N (burst_size_<limit>), and the data collapse P = Δ̄^β f(Δ/Δ̄^α) with f fitted to the
 collapsed points as the paper did (collapse_<limit>; beside it: the raw distributions, where the paper has an inset)."""
-from common import legend_outside, LIMITS, Fits, colours, curve, dirs, plt, pm, points, read, read_json, save, select, system_note, group_ms
+from common import legend_outside, main_and_side, LIMITS, Fits, colours, curve, dirs, pm, points, read, read_json, save, select, system_note, group_ms
 
 analysis, out = dirs()
 hist = read(analysis, "burst_size.csv")
@@ -47,7 +47,7 @@ for limit in LIMITS:
     j = fits.get(limit, "all", None, "burst_size", "powerlaw_stretched_cutoff_shared", "mle")
 
     # The collapse beside the distributions, where an inset would cover data.
-    fig, (ax, side) = plt.subplots(1, 2, figsize=(10.5, 4.5), gridspec_kw={"width_ratios": [3, 2]})
+    fig, ax, side = main_and_side()
     raw(ax, limit, ms, cols, True)
     ax.set_xlabel(r"burst size $\Delta$")
     ax.set_ylabel(r"$P(\Delta)$")
@@ -65,7 +65,7 @@ for limit in LIMITS:
         side.remove()
     save(fig, out, f"burst_size_{limit}")
 
-    fig, (ax, side) = plt.subplots(1, 2, figsize=(10.5, 4.5), gridspec_kw={"width_ratios": [3, 2]})
+    fig, ax, side = main_and_side()
     collapsed(ax, limit, ms, cols)
     ax.set_xlabel(r"$\Delta/\bar\Delta^{\alpha}$")
     ax.set_ylabel(r"$P(\Delta)\,\bar\Delta^{-\beta}$")

@@ -1,7 +1,7 @@
 """Figs. 8, 9: waiting-time distributions P(T) (end-to-start, unfiltered burst sequence) per m.
-Main panel: low disorder (m above the split) with the pooled MLE of f on T ≥ T_min; inset: high
-disorder with its own pooled fit (waiting_time_<limit>.pdf/png)."""
-from common import legend_outside, LIMITS, Fits, colours, curve, dirs, plt, pm, points, read, read_json, save, select, system_note, group_ms
+Main panel: low disorder (m above the split) with the pooled MLE of f on T ≥ T_min; right panel:
+high disorder with its own pooled fit (waiting_time_<limit>.pdf/png)."""
+from common import legend_outside, main_and_side, LIMITS, Fits, colours, curve, dirs, plt, pm, points, read, read_json, save, select, system_note, group_ms
 
 analysis, out = dirs()
 hist = read(analysis, "waiting_time.csv")
@@ -38,7 +38,7 @@ for limit in LIMITS:
     main, inset = (low, high) if low else (high, [])
     # The high-disorder distributions beside the low-disorder ones, where an inset would cover data.
     if inset:
-        fig, (ax, ins) = plt.subplots(1, 2, figsize=(10.5, 4.5), gridspec_kw={"width_ratios": [3, 2]})
+        fig, ax, ins = main_and_side()
     else:
         fig, ax = plt.subplots()
     panel(ax, limit, main, [cols[m] for m in main], "low" if low else "high")

@@ -15,6 +15,7 @@ size, the mean largest burst per run <Δ_max> and the fitted burst-size cutoff b
 φ of <Δ_max> ∝ N^φ from the sizes with at least MIN_RUNS runs. --scaling-figure STEM also draws
 <Δ_max>/N against N (STEM.png, STEM.pdf, STEM.caption.md).
 """
+import collections
 import csv
 import random
 import json
@@ -88,12 +89,15 @@ def mean_and_boot(xs, reps=400, seed=1):
     return mean, math.sqrt(sum((m - mu) ** 2 for m in ms) / (reps - 1))
 
 
+# One (limit, m) at one size: N, runs, the mean largest burst with its bootstrap error, and the
+# burst-size cutoff b with its error (None where unresolved); sharp: δ at its upper bound.
+Point = collections.namedtuple("Point", "label N runs mean err b b_err sharp")
+
+
 def scaling(sizes, figure=None):
     """The finite-size table (markdown) and, with figure, the plot of <Δ_max>/N against N."""
-    data = {}  # (limit, m) -> [(label, N, runs, mean, err, b, b_err)]
+    data = {}  # (limit, m) -> [Point, one per size]
     for lab, a, _, _ in sizes:
-        path = a["_path"]
-        big = largest_bursts(path)
         n_of = {(g["limit"], float(g["m"])): g["N_mean"] for g in a["groups"]}
         cut = {}
         for f in a["fits"]:
@@ -104,11 +108,10 @@ def scaling(sizes, figure=None):
                     continue  # no cutoff resolved
                 # δ at its upper bound: a sharp cutoff at b (the burst sizes end there)
                 cut[(f["limit"], float(f["m"]))] = (b.get("value"), b.get("se_boot"), "delta" in degen and f["params"]["delta"]["value"] > 1)
-        for key, xs in big.items():
+        for key, xs in largest_bursts(a["_path"]).items():
             mean, err = mean_and_boot(xs)
-            b, be, sharp = cut.get(key, (None, None, False))
-            be = (be, sharp)
-            data.setdefault(key, []).append((lab, n_of.get(key, float("nan")), len(xs), mean, err, b, be))
+            data.setdefault(key, []).append(Point(lab, n_of.get(key, float("nan")), len(xs), mean, err,
+                                                  *cut.get(key, (None, None, False))))
     lines = ["| limit | m | " + " | ".join(f"{lab}: N, runs, ⟨Δ_max⟩, b" for lab, _, _, _ in sizes) + " | φ (⟨Δ_max⟩ ∝ N^φ) |",
              "|" + "---|" * (3 + len(sizes))]
     labels = [lab for lab, _, _, _ in sizes]
@@ -121,30 +124,25 @@ def scaling(sizes, figure=None):
             out += f" ± {e:.2g}"
         return out
 
-    phis = {}
     for key in sorted(data):
-        rows = {r[0]: r for r in data[key]}
+        rows = {r.label: r for r in data[key]}
         cells = []
         for lab in labels:
             r = rows.get(lab)
-            if r is None:
-                cells.append("–")
-                continue
-            b_err, sharp = r[6]
-            cells.append(f"{r[1]:.0f}, {r[2]}, {num(r[3], r[4])}, {num(r[5], b_err)}{' (sharp)' if sharp and r[5] else ''}")
-        pts = [r for r in data[key] if r[2] >= MIN_RUNS and math.isfinite(r[4]) and r[4] > 0 and r[3] > 0]
+            cells.append("–" if r is None else
+                         f"{r.N:.0f}, {r.runs}, {num(r.mean, r.err)}, {num(r.b, r.b_err)}{' (sharp)' if r.sharp and r.b else ''}")
+        pts = [r for r in data[key] if r.runs >= MIN_RUNS and math.isfinite(r.err) and r.err > 0 and r.mean > 0]
         phi = "–"
         if len(pts) >= 2:
             # weighted least squares of log <Δ_max> on log N, weights from the bootstrap errors
-            xs = [math.log(r[1]) for r in pts]
-            ys = [math.log(r[3]) for r in pts]
-            ws = [(r[3] / r[4]) ** 2 for r in pts]
+            xs = [math.log(r.N) for r in pts]
+            ys = [math.log(r.mean) for r in pts]
+            ws = [(r.mean / r.err) ** 2 for r in pts]
             sw = sum(ws)
             xm = sum(w * x for w, x in zip(ws, xs)) / sw
             ym = sum(w * y for w, y in zip(ws, ys)) / sw
             sxx = sum(w * (x - xm) ** 2 for w, x in zip(ws, xs))
             slope = sum(w * (x - xm) * (y - ym) for w, x, y in zip(ws, xs, ys)) / sxx
-            phis[key] = (slope, math.sqrt(1.0 / sxx))
             phi = f"{slope:.2f} ± {math.sqrt(1.0 / sxx):.2f} ({len(pts)} sizes)"
         lines.append(f"| {key[0]} | {key[1]:g} | " + " | ".join(cells) + f" | {phi} |")
     if figure:
@@ -156,10 +154,10 @@ def scaling(sizes, figure=None):
             keys = sorted(k for k in data if k[0] == lim)
             cmap = plt.get_cmap("viridis")
             for i, key in enumerate(keys):
-                pts = sorted(data[key], key=lambda r: r[1])
-                ns = [r[1] for r in pts]
-                ys = [r[3] / r[1] for r in pts]
-                es = [(r[4] / r[1]) if math.isfinite(r[4]) else 0.0 for r in pts]
+                pts = sorted(data[key], key=lambda r: r.N)
+                ns = [r.N for r in pts]
+                ys = [r.mean / r.N for r in pts]
+                es = [(r.err / r.N) if math.isfinite(r.err) else 0.0 for r in pts]
                 ax.errorbar(ns, ys, yerr=es, marker="o", ms=4, capsize=2, color=cmap(i / max(1, len(keys) - 1)),
                             label=f"m = {key[1]:g}")
             ax.set_xscale("log")
@@ -174,7 +172,8 @@ def scaling(sizes, figure=None):
         for ext in ("png", "pdf"):
             fig.savefig(f"{figure}.{ext}", dpi=150, bbox_inches="tight")
         plt.close(fig)
-        sizes_txt = ", ".join(f"{lab} (N ≈ {sum(r[1] for v in data.values() for r in v if r[0] == lab) / max(1, sum(1 for v in data.values() for r in v if r[0] == lab)):.0f})" for lab in labels)
+        n_per_label = {lab: [r.N for v in data.values() for r in v if r.label == lab] for lab in labels}
+        sizes_txt = ", ".join(f"{lab} (N ≈ {sum(ns) / max(1, len(ns)):.0f})" for lab, ns in n_per_label.items())
         with open(f"{figure}.caption.md", "w") as f:
             f.write("**Finite-size scaling of the largest burst** (beyond the paper). The mean over runs of the "
                     "largest burst of each run, divided by the number N of weak-line beams, against N, per "
@@ -182,7 +181,7 @@ def scaling(sizes, figure=None):
                     "single run). A constant ⟨Δ_max⟩/N means the largest burst is a fixed fraction of the weak "
                     "line (φ = 1); the exponents φ are in docs/validation.md, section Finite-size scaling. "
                     "Quasi-static driving, burst window t_corr = 5 τ, the coherence filter applied.\n")
-    return "\n".join(lines), phis
+    return "\n".join(lines)
 
 
 def load(spec):
@@ -246,7 +245,7 @@ def main(argv):
             ms = ", ".join(f"{m:g}" for m in info.get("m", []))
             ens.append(f"| {lab} | {lim} | {info['L']:g} × {info['L_c']:g} l_p | {info['N_mean']:.0f} | {info['runs']} | {ms} | {info['system']} |")
     text = open(out + ".in").read() if os.path.exists(out + ".in") else "# Validation\n\n@ENSEMBLE@\n\n@TABLE@\n"
-    table, _ = scaling(sizes, figure)
+    table = scaling(sizes, figure)
     text = text.replace("@ENSEMBLE@", "\n".join(ens)).replace("@TABLE@", "\n".join(lines)).replace("@SCALING@", table)
     open(out, "w").write(text)
     return 0

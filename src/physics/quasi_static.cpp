@@ -43,7 +43,7 @@ bool QuasiStaticDriver::fail(const std::string& what) {
   }
   w_.stop(fmt::format("{}: quasi-static driving at δ = {:.6g} l_p, t = {:.6g} τ, F = {:.4g} (peak {:.4g}), {} of {} weak-line "
                       "beams broken: {}",
-                      def_.source, w_.deflection(), w_.time(), w_.force_sample().f_elastic, f_max_, w_.broken_count(),
+                      def_.source, w_.deflection(), w_.time(), f_now, f_max_, w_.broken_count(),
                       w_.breakable_count(), what),
           true);
   return false;
