@@ -8,6 +8,8 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <optional>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -16,6 +18,7 @@
 #include "app/commands.hpp"
 #include "app/progress.hpp"
 #include "app/summary.hpp"
+#include "io/checkpoint.hpp"
 #include "io/output_dir.hpp"
 #include "io/vtk_paraview.hpp"
 #include "io/vtk_series.hpp"
@@ -43,6 +46,12 @@ class RunLogs {
  public:
   static constexpr double kFlushSeconds = 2.0;
 
+  /// Where the logs stood at a checkpoint: bytes in each file and rows taken from each vector.
+  struct Cursor {
+    std::uint64_t events_bytes = 0, force_bytes = 0, energy_bytes = 0;
+    std::uint64_t n_events = 0, n_force = 0, n_energy = 0;
+  };
+
   RunLogs(const std::filesystem::path& dir, bool equilibrium_column)
       : dir_(dir), eq_(equilibrium_column), events_(open("events.csv")), force_(open("force.csv")),
         energy_(open("energy.csv")) {
@@ -50,6 +59,25 @@ class RunLogs {
     force_ << analysis::force_csv_header(eq_);
     energy_ << "t,kinetic,beam_elastic,contact_elastic,plate_work,dissipated,released,residual\n";
     flush_all();
+  }
+  /// Resuming: each log cut back to its length at the checkpoint (what the killed run wrote
+  /// after it is written again, the same bytes) and appended to from there.
+  RunLogs(const std::filesystem::path& dir, bool equilibrium_column, const Cursor& at)
+      : dir_(dir), eq_(equilibrium_column), events_(reopen("events.csv", at.events_bytes)),
+        force_(reopen("force.csv", at.force_bytes)), energy_(reopen("energy.csv", at.energy_bytes)),
+        n_events_(at.n_events), n_force_(at.n_force), n_energy_(at.n_energy) {}
+
+  /// Flushes every log and says where they stand (for a checkpoint).
+  Cursor cursor() {
+    flush_all();
+    Cursor c;
+    c.events_bytes = static_cast<std::uint64_t>(events_.tellp());
+    c.force_bytes = static_cast<std::uint64_t>(force_.tellp());
+    c.energy_bytes = static_cast<std::uint64_t>(energy_.tellp());
+    c.n_events = n_events_;
+    c.n_force = n_force_;
+    c.n_energy = n_energy_;
+    return c;
   }
 
   /// Appends what is new in the run's vectors since the last call.
@@ -79,6 +107,19 @@ class RunLogs {
   std::ofstream open(const char* name) {
     std::ofstream f(dir_ / name, std::ios::binary | std::ios::trunc);
     if (!f) throw std::runtime_error(fmt::format("{}: cannot write", (dir_ / name).string()));
+    return f;
+  }
+  std::ofstream reopen(const char* name, std::uint64_t bytes) {
+    const auto path = dir_ / name;
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(path, ec);
+    if (ec || size < bytes)
+      throw io::CheckpointError(fmt::format("{}: {} bytes, but the checkpoint was written when it had {}: the folder "
+                                           "is not the one the checkpoint belongs to",
+                                           path.string(), ec ? 0 : size, bytes));
+    std::filesystem::resize_file(path, bytes);
+    std::ofstream f(path, std::ios::binary | std::ios::app);
+    if (!f) throw std::runtime_error(fmt::format("{}: cannot write", path.string()));
     return f;
   }
   void flush(std::ofstream& f, const char* name) {
@@ -161,6 +202,8 @@ class FrameSink {
     if (movie_) movie_->close();
   }
   [[nodiscard]] std::size_t frames() const { return count_; }
+  /// Resuming: the frames written before the checkpoint are on disk; the next is number `n`.
+  void resume_at(std::size_t n) { count_ = n; }
 
  private:
   std::filesystem::path dir_;
@@ -170,22 +213,123 @@ class FrameSink {
   std::size_t count_ = 0;
 };
 
+/// What the run loop keeps besides the World and the driver: the sampled curves, the counters of
+/// the loop, the output cursors and the cost so far. All of it goes into a checkpoint.
+struct RunState {
+  std::vector<model::ForceSample> force;
+  std::vector<physics::EnergyReport> energy;
+  std::uint64_t seen_breaks = 0, equilibria = 0, calls = 0;
+  double first_break = 0.0;
+  double wall_before = 0.0;  ///< wall time of the run before this process (resumed runs)
+  double vtu_s = 0.0, render_s = 0.0;
+  std::uint64_t resumes = 0, checkpoints = 0;
+  std::uint64_t frames = 0;  ///< rendered frames written
+  double next_checkpoint_t = 0.0;
+  RunLogs::Cursor logs;
+
+  void state(model::StateArchive& ar) {
+    ar.tag("run");
+    ar.vec(force);
+    ar.vec(energy);
+    ar.pod(seen_breaks);
+    ar.pod(equilibria);
+    ar.pod(calls);
+    ar.pod(first_break);
+    ar.pod(wall_before);
+    ar.pod(vtu_s);
+    ar.pod(render_s);
+    ar.pod(resumes);
+    ar.pod(checkpoints);
+    ar.pod(frames);
+    ar.pod(next_checkpoint_t);
+    ar.pod(logs);
+  }
+};
+
+/// Test hooks of the kill tests (tests/app/test_resume.cpp), read from the environment:
+/// CRACKLE_TEST_KILL_AT_CALL=N kills the process (SIGKILL) right after the N-th unit of work of
+/// the loop (a step, or an equilibrium of the quasi-static driving) has been logged;
+/// CRACKLE_TEST_KILL_AT_BREAK=K right after the step that broke the K-th beam (inside an
+/// avalanche); CRACKLE_TEST_KILL_IN_CHECKPOINT=K halfway through writing the run's K-th checkpoint.
+std::uint64_t env_u64(const char* name) {
+  const char* v = std::getenv(name);
+  return v != nullptr ? std::strtoull(v, nullptr, 10) : 0;
+}
+
+/// A hash of the final state (positions, velocities, broken beams) for summary.json: two runs
+/// that end in the same state have the same hash.
+std::string state_hash(const physics::World& w) {
+  std::uint64_t h = 1469598103934665603ULL;
+  auto mix = [&](const void* p, std::size_t n) {
+    const auto* c = static_cast<const unsigned char*>(p);
+    for (std::size_t k = 0; k < n; ++k) {
+      h ^= c[k];
+      h *= 1099511628211ULL;
+    }
+  };
+  mix(w.positions().data(), w.positions().size() * sizeof(double));
+  mix(w.velocities().data(), w.velocities().size() * sizeof(double));
+  for (const auto& e : w.events()) mix(&e.beam, sizeof e.beam);
+  return fmt::format("{:016x}", h);
+}
+
+struct RunOptions {
+  CommonOptions common;
+  std::string resume;
+};
+
 const RegisterCommand reg_run{{"run", "simulate the fracture; write statistics, VTU, frames and a movie", 20,
                                [](CLI::App& sub) {
-                                 auto opt = std::make_shared<CommonOptions>();
-                                 add_scene_options(sub, *opt);
-                                 return std::function<int()>([opt] { return cmd_run(*opt); });
+                                 auto opt = std::make_shared<RunOptions>();
+                                 sub.add_option("scene", opt->common.scene, "scene file (TOML), see docs/scenes.md; with --resume, the run's own scene.toml by default");
+                                 sub.add_option("-o,--out", opt->common.out, "output folder")->capture_default_str();
+                                 sub.add_option("--set", opt->common.set, "override scene keys: --set section.key=value ...")->take_all();
+                                 sub.add_flag("-q,--quiet", opt->common.quiet, "no progress output");
+                                 sub.add_option("--resume", opt->resume,
+                                                "continue the interrupted run in DIR.partial (or DIR) from its newest checkpoint, "
+                                                "bit for bit; only run.threads, run.progress_every and output.checkpoint_* may be --set");
+                                 return std::function<int()>([opt] {
+                                   if (opt->resume.empty() && opt->common.scene.empty()) {
+                                     std::fprintf(stderr, "crackle run: expected a scene file (or --resume DIR.partial)\n");
+                                     return 2;
+                                   }
+                                   return cmd_run(opt->common, opt->resume);
+                                 });
                                }}};
 
 }  // namespace
 
-int cmd_run(const CommonOptions& opt) {
+int cmd_run(const CommonOptions& opt_in, const std::string& resume) {
+  CommonOptions opt = opt_in;
+  std::filesystem::path resume_dir;
+  if (!resume.empty()) {
+    // DIR.partial, or DIR whose DIR.partial exists.
+    resume_dir = resume;
+    if (resume_dir.filename().empty()) resume_dir = resume_dir.parent_path();
+    if (resume_dir.extension() != ".partial") resume_dir += ".partial";
+    if (!std::filesystem::is_directory(resume_dir))
+      throw io::CheckpointError(fmt::format("{}: no such folder: --resume expects the DIR.partial of an interrupted run",
+                                           resume_dir.string()));
+    std::string final_dir = resume_dir.string();
+    final_dir.resize(final_dir.size() - std::string_view(".partial").size());
+    opt.out = final_dir;
+    if (opt.scene.empty()) opt.scene = (resume_dir / "scene.toml").string();
+  }
   const scene::SceneDef def = scene::load_scene(opt.scene, opt.set);
+  std::optional<io::Checkpoint> checkpoint;
+  if (!resume.empty()) {
+    checkpoint = io::read_checkpoint(resume_dir, io::scene_fingerprint(def));
+    if (def.render.enabled && def.render.movie)
+      throw scene::SceneError(fmt::format(
+          "{}: key 'render.movie': a movie cannot be resumed (its frames before the checkpoint went to an ffmpeg that "
+          "was killed); set render.movie = false and encode movie.mp4 from the PNG frames afterwards",
+          opt.scene));
+  }
   const model::Specimen sp = model::build_specimen(def);
   physics::World world(sp, def);  // refuses an unstable Δt before any output exists
   const bool quasi_static = def.plates.driving == "quasi_static";
-  double first_break = 0.0;
-  if (!quasi_static && def.plates.start == "first_break") {
+  RunState rs;
+  if (!checkpoint && !quasi_static && def.plates.start == "first_break") {
     // Skip the quiet loading: start at the equilibrium just below the first break, the grains
     // moving with the quasi-static velocity field (found on a quasi-static copy of the world).
     scene::SceneDef qdef = def;
@@ -193,12 +337,15 @@ int cmd_run(const CommonOptions& opt) {
     physics::World probe(sp, qdef);
     const auto st = physics::QuasiStaticDriver::first_break_state(probe, qdef, def.plates.start_fraction);
     physics::QuasiStaticDriver::start_dynamic(world, st);
-    first_break = st.first_break;
+    rs.first_break = st.first_break;
   }
   std::unique_ptr<physics::QuasiStaticDriver> driver;
   if (quasi_static) driver = std::make_unique<physics::QuasiStaticDriver>(world, def);
-  io::OutputDir out(opt.out);
-  io::write_text_atomic(out.path() / "scene.toml", scene::to_toml(def));
+  std::optional<io::OutputDir> out_store;
+  if (checkpoint) out_store.emplace(std::filesystem::path(opt.out), io::OutputDir::resume_tag{});
+  else out_store.emplace(std::filesystem::path(opt.out));
+  io::OutputDir& out = *out_store;
+  if (!checkpoint) io::write_text_atomic(out.path() / "scene.toml", scene::to_toml(def));
   if (!opt.quiet)
     std::fprintf(stderr, "crackle run: %zu grains, %zu beams, N = %zu; Δt = %.4g τ (limit %.4g); phases:",
                  sp.grains.size(), sp.beams.size(), sp.breakable.size(), world.dt(),
@@ -233,30 +380,92 @@ int cmd_run(const CommonOptions& opt) {
                                        : spread_every(def.render.frames, horizon, world.dt());
   }
 
-  std::vector<model::ForceSample> force;
-  std::vector<physics::EnergyReport> energy;
+  // The checkpoint's payload: the loop's state, the World's, the driver's, the VTU indices.
+  auto save_state = [&] {
+    auto ar = model::StateArchive::writer();
+    rs.state(ar);
+    world.state(ar);
+    if (driver) driver->state(ar);
+    if (vtu) vtu->state(ar);
+    return ar.bytes();
+  };
+  std::unique_ptr<RunLogs> logs_store;
+  if (checkpoint) {
+    try {
+      auto ar = model::StateArchive::reader(checkpoint->payload);
+      rs.state(ar);
+      world.state(ar);
+      if (driver) driver->state(ar);
+      if (vtu) vtu->state(ar);
+      if (!ar.at_end()) throw model::StateArchiveError("checkpoint state: bytes left over after the last section");
+    } catch (const model::StateArchiveError& e) {
+      throw io::CheckpointError(fmt::format("{}: {}", (resume_dir / io::kCheckpointFile).string(), e.what()));
+    }
+    if (frames) frames->resume_at(static_cast<std::size_t>(rs.frames));
+    ++rs.resumes;
+    logs_store = std::make_unique<RunLogs>(out.path(), driver != nullptr, rs.logs);
+    std::filesystem::remove(out.path() / "summary.json");  // the interrupted run's; a new one is written at the end
+    if (!opt.quiet)
+      std::fprintf(stderr, "crackle run: resuming %s from checkpoint %llu at step %llu (t = %.6g τ, %zu/%zu beams broken)\n",
+                   resume_dir.c_str(), static_cast<unsigned long long>(checkpoint->header.number),
+                   static_cast<unsigned long long>(world.step_count()), world.time(), world.broken_count(),
+                   world.breakable_count());
+    checkpoint->payload.clear();
+    checkpoint->payload.shrink_to_fit();
+  } else {
+    logs_store = std::make_unique<RunLogs>(out.path(), driver != nullptr);  // force.csv has the equilibrium column iff quasi-static
+  }
+  RunLogs& logs = *logs_store;
+  auto& force = rs.force;
+  auto& energy = rs.energy;
   const auto force_every = static_cast<std::uint64_t>(def.output.force_every);
   const auto energy_every = static_cast<std::uint64_t>(def.output.energy_every);
-  RunLogs logs(out.path(), driver != nullptr);  // force.csv has the equilibrium column iff quasi-static
   const StopSignals signals;
   Progress progress(opt.quiet);
-  force.push_back(world.force_sample());
-  force.back().equilibrium = driver != nullptr;  // the unloaded bar
-  energy.push_back(world.energy());
-  if (vtu) vtu->write(world.snapshot(force));
-  if (frames) frames->add(world.snapshot(force));
-  const double t_limit = horizon;
-  std::size_t seen_breaks = 0;
-  std::uint64_t equilibria = 0, calls = 0;
-
-  double vtu_s = 0.0, render_s = 0.0;
   using Clock = std::chrono::steady_clock;
   auto timed = [](double& acc, auto&& fn) {
     const auto t0 = Clock::now();
     fn();
     acc += std::chrono::duration<double>(Clock::now() - t0).count();
   };
-  logs.update(world.events(), force, energy);
+  if (!checkpoint) {
+    force.push_back(world.force_sample());
+    force.back().equilibrium = driver != nullptr;  // the unloaded bar
+    energy.push_back(world.energy());
+    if (vtu) vtu->write(world.snapshot(force));
+    if (frames) frames->add(world.snapshot(force));
+    logs.update(world.events(), force, energy);
+    if (def.output.checkpoint_every > 0) rs.next_checkpoint_t = world.time() + def.output.checkpoint_every;
+  }
+  const double t_limit = horizon;
+
+  const std::uint64_t kill_at_call = env_u64("CRACKLE_TEST_KILL_AT_CALL");
+  const std::uint64_t kill_in_checkpoint = env_u64("CRACKLE_TEST_KILL_IN_CHECKPOINT");
+  const std::uint64_t kill_at_break = env_u64("CRACKLE_TEST_KILL_AT_BREAK");
+  double checkpoint_s = 0.0, checkpoint_max_s = 0.0;
+  std::uint64_t checkpoint_bytes = 0;
+  auto last_checkpoint = Clock::now();
+  auto write_checkpoint = [&] {
+    const auto t0 = Clock::now();
+    rs.logs = logs.cursor();
+    rs.frames = frames ? frames->frames() : 0;
+    rs.wall_before += progress.elapsed();  // as the resumed run will count it
+    ++rs.checkpoints;
+    const std::string payload = save_state();
+    rs.wall_before -= progress.elapsed();
+    io::CheckpointHeader h{io::build_id(), io::scene_fingerprint(def), world.step_count(), world.time(),
+                           world.broken_count(), rs.checkpoints, rs.calls};
+    const bool kill = kill_in_checkpoint != 0 && rs.checkpoints == kill_in_checkpoint;
+    io::write_checkpoint(out.path(), h, payload, [&] {
+      if (kill) ::raise(SIGKILL);
+    });
+    checkpoint_bytes = payload.size();
+    const double dt = std::chrono::duration<double>(Clock::now() - t0).count();
+    checkpoint_s += dt;
+    checkpoint_max_s = std::max(checkpoint_max_s, dt);
+    last_checkpoint = Clock::now();
+  };
+
   while (!world.finished() && g_stop_signal == 0) {
     // One integrated step, or (quasi-static driving) one equilibrium: a relaxation after an
     // avalanche or a load advance to the next break, sampled as a whole.
@@ -264,9 +473,9 @@ int cmd_run(const CommonOptions& opt) {
     if (!driver) world.step();
     const std::uint64_t s = world.step_count();
     const bool last = world.finished();
-    ++calls;
-    equilibria += eq;
-    const bool eq_sample = eq && equilibria % qs_spread(def.output.vtu_frames) == 0;
+    ++rs.calls;
+    rs.equilibria += eq;
+    const bool eq_sample = eq && rs.equilibria % qs_spread(def.output.vtu_frames) == 0;
     const bool step_sample = !eq && (!driver || driver->in_avalanche() || last);
     if ((step_sample && s % force_every == 0) || eq || last) {
       force.push_back(world.force_sample());
@@ -274,14 +483,26 @@ int cmd_run(const CommonOptions& opt) {
     }
     if ((step_sample && s % energy_every == 0) || eq || last) energy.push_back(world.energy());
     if (vtu && ((step_sample && s % vtu_every == 0) || (driver && eq_sample) || last))
-      timed(vtu_s, [&] { vtu->write(world.snapshot(force)); });
-    const bool broke = world.events().size() > seen_breaks;
-    seen_breaks = world.events().size();
+      timed(rs.vtu_s, [&] { vtu->write(world.snapshot(force)); });
+    const std::uint64_t breaks_before = rs.seen_breaks;
+    const bool broke = world.events().size() > rs.seen_breaks;
+    rs.seen_breaks = world.events().size();
     if (frames && ((step_sample && s % frame_every == 0) || last || (broke && def.render.on_breaks) ||
-                   (driver && eq && equilibria % qs_spread(def.render.frames) == 0)))
-      timed(render_s, [&] { frames->add(world.snapshot(force)); });
+                   (driver && eq && rs.equilibria % qs_spread(def.render.frames) == 0)))
+      timed(rs.render_s, [&] { frames->add(world.snapshot(force)); });
     logs.update(world.events(), force, energy);
-    if ((driver ? (calls & 255) == 0 || eq : (s & 255) == 0)) {
+    if (!last) {
+      const bool by_wall = def.output.checkpoint_wall > 0 &&
+                           std::chrono::duration<double>(Clock::now() - last_checkpoint).count() >= def.output.checkpoint_wall;
+      const bool by_time = def.output.checkpoint_every > 0 && world.time() >= rs.next_checkpoint_t;
+      if (by_time)
+        while (rs.next_checkpoint_t <= world.time()) rs.next_checkpoint_t += def.output.checkpoint_every;
+      if (by_wall || by_time) write_checkpoint();
+    }
+    if ((kill_at_call != 0 && rs.calls == kill_at_call) ||
+        (kill_at_break != 0 && breaks_before < kill_at_break && rs.seen_breaks >= kill_at_break))
+      ::raise(SIGKILL);
+    if ((driver ? (rs.calls & 255) == 0 || eq : (s & 255) == 0)) {
       const double frac_t = driver ? 0.0 : std::min(1.0, world.time() / t_limit);
       const double frac_b = static_cast<double>(world.broken_count()) / static_cast<double>(std::max<std::size_t>(1, world.breakable_count()));
       const double rate = static_cast<double>(s) * static_cast<double>(sp.grains.size()) / std::max(progress.elapsed(), 1e-9);
@@ -292,10 +513,13 @@ int cmd_run(const CommonOptions& opt) {
     }
   }
   progress.finish();
-  if (frames) timed(render_s, [&] { frames->close(); });
-  const double wall = progress.elapsed();
-
+  if (frames) timed(rs.render_s, [&] { frames->close(); });
   const int stop_signal = g_stop_signal;
+  // Interrupted: a checkpoint of the state reached, before the interruption's own log rows.
+  if (stop_signal != 0 && !world.finished()) write_checkpoint();
+  const double wall = rs.wall_before + progress.elapsed();
+  const double vtu_s = rs.vtu_s, render_s = rs.render_s;
+  const double first_break = rs.first_break;
   if (stop_signal != 0) {
     // The last state goes into the logs as it is, marked by the summary as interrupted.
     force.push_back(world.force_sample());
@@ -369,6 +593,12 @@ int cmd_run(const CommonOptions& opt) {
   // Output cost inside the loop (snapshots, VTU files, rendering, encoding), for
   // docs/performance.md: the share of the run's wall time spent on output.
   j["output_seconds"] = {{"vtu", vtu_s}, {"render", render_s}, {"share", (vtu_s + render_s) / wall}};
+  // Checkpoints of this process (their cost, for docs/performance.md) and of the whole run.
+  j["checkpoints"] = {{"written", rs.checkpoints}, {"resumes", rs.resumes}, {"seconds", checkpoint_s},
+                      {"max_seconds", checkpoint_max_s}, {"bytes", checkpoint_bytes},
+                      {"share", checkpoint_s / std::max(progress.elapsed(), 1e-9)}};
+  j["state_hash"] = state_hash(world);
+  j["work_units"] = rs.calls;  // steps, and equilibria of the quasi-static driving
   io::write_text_atomic(out.path() / "summary.json", j.dump(2) + "\n");
 
   if (stop_signal != 0) {
@@ -384,6 +614,7 @@ int cmd_run(const CommonOptions& opt) {
                  world.reason().c_str(), out.path().c_str());
     return 1;
   }
+  std::filesystem::remove(out.path() / io::kCheckpointFile);  // a complete run needs none
   out.commit();
   if (!opt.quiet)
     std::printf("crackle run: %s after %llu steps (t = %.5g τ, %.1f s wall); %zu/%zu beams broken\n"

@@ -44,6 +44,7 @@ struct CommonOptions {
 void add_scene_options(CLI::App& sub, CommonOptions& opt);
 
 int cmd_specimen(const CommonOptions& opt);
-int cmd_run(const CommonOptions& opt);
+/// resume: the DIR.partial (or DIR) of an interrupted run to continue from its checkpoint.
+int cmd_run(const CommonOptions& opt, const std::string& resume = {});
 
 }  // namespace crackle::app

@@ -6,6 +6,7 @@
 #include <exception>
 
 #include "app/commands.hpp"
+#include "io/checkpoint.hpp"
 #include "scene/scene.hpp"
 
 namespace crackle::app {
@@ -48,6 +49,9 @@ int main(int argc, char** argv) {
     for (auto& [sub, action] : actions)
       if (sub->parsed()) return action();
   } catch (const crackle::scene::SceneError& e) {
+    std::fprintf(stderr, "crackle: error: %s\n", e.what());
+    return 2;
+  } catch (const crackle::io::CheckpointError& e) {  // crackle run --resume: a checkpoint it cannot use
     std::fprintf(stderr, "crackle: error: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {

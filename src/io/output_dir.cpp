@@ -22,6 +22,14 @@ OutputDir::OutputDir(fs::path final_dir) : final_(std::move(final_dir)) {
   fs::create_directories(partial_);
 }
 
+OutputDir::OutputDir(fs::path final_dir, resume_tag) : final_(std::move(final_dir)) {
+  if (final_.filename().empty()) final_ = final_.parent_path();
+  partial_ = final_;
+  partial_ += ".partial";
+  if (!fs::is_directory(partial_)) throw std::runtime_error(fmt::format("{}: no such folder to resume in", partial_.string()));
+  kept_ = true;  // until committed, a resumed folder is never removed
+}
+
 OutputDir::~OutputDir() {
   if (!committed_ && !kept_) {
     std::error_code ec;

@@ -13,6 +13,9 @@ class OutputDir {
   /// Prepares `final_dir.partial/` (removing a stale one). Throws if `final_dir` exists and
   /// is not a crackle output folder (no scene.toml in it), so user files are never deleted.
   explicit OutputDir(std::filesystem::path final_dir);
+  struct resume_tag {};
+  /// Continues in an existing `final_dir.partial/` (crackle run --resume): nothing is removed.
+  OutputDir(std::filesystem::path final_dir, resume_tag);
   ~OutputDir();  ///< removes the partial folder unless commit() succeeded
   OutputDir(const OutputDir&) = delete;
   OutputDir& operator=(const OutputDir&) = delete;

@@ -226,6 +226,43 @@ VtuReport VtuSeries::write(const model::Snapshot& snapshot) {
   return report;
 }
 
+void VtuSeries::state(model::StateArchive& ar) {
+  ar.tag("vtu_series");
+  std::uint64_t frames = frames_;
+  ar.pod(frames);
+  frames_ = static_cast<std::size_t>(frames);
+  for (auto& entries : index_) {
+    std::vector<double> times;
+    std::vector<std::string> files;
+    for (const auto& e : entries) {
+      times.push_back(e.time);
+      files.push_back(e.file);
+    }
+    ar.vec(times);
+    std::uint64_t n = files.size();
+    ar.pod(n);
+    if (ar.loading()) {
+      if (n != times.size()) throw model::StateArchiveError("checkpoint state: a VTU index of unequal arrays");
+      files.resize(times.size());
+    }
+    for (auto& f : files) ar.str(f);
+    if (ar.loading()) {
+      entries.clear();
+      for (std::size_t k = 0; k < times.size(); ++k) entries.push_back({times[k], files[k]});
+    }
+  }
+  if (ar.loading())
+    for (std::size_t set = 0; set < index_.size(); ++set) {
+      if (!index_[set].empty()) {
+        rewrite_index(set);
+      } else {
+        const std::string stem(series_sets[set]);
+        std::filesystem::remove(dir_ / (stem + ".pvd"));
+        std::filesystem::remove(dir_ / (stem + ".vtu.series"));
+      }
+    }
+}
+
 void VtuSeries::rewrite_index(std::size_t set) const {
   const std::string stem(series_sets[set]);
   io::write_text_atomic(dir_ / (stem + ".pvd"), detail::pvd_text(index_[set]));

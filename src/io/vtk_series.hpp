@@ -11,6 +11,7 @@
 
 #include "io/vtk_output.hpp"
 #include "model/snapshot.hpp"
+#include "model/state_archive.hpp"
 #include "model/specimen.hpp"
 
 namespace crackle::io {
@@ -46,6 +47,10 @@ class VtuSeries {
   VtuReport write(const model::Snapshot& snapshot);
 
   [[nodiscard]] std::size_t frames() const { return frames_; }
+  /// The frame count and the index entries into or out of a checkpoint; loading rewrites the
+  /// indices, so that they name only the frames written before the checkpoint (later frames are
+  /// written again, with the same names, by the resumed run).
+  void state(model::StateArchive& ar);
   [[nodiscard]] const std::filesystem::path& dir() const { return dir_; }
 
  private:

@@ -81,6 +81,11 @@ class Gear final : public Integrator {
     for (int j = 3; j < kValues; ++j) r_[j][k] = 0.0;
   }
 
+  void state(model::StateArchive& ar) override {
+    ar.tag("gear5");
+    for (auto& r : r_) ar.vec(r);
+  }
+
  private:
   double dt_;
   std::array<double, kValues> c_;
@@ -132,6 +137,13 @@ class Verlet final : public Integrator {
     x_[k] = q;
     v_[k] = qdot;
     a_[k] = qddot;
+  }
+
+  void state(model::StateArchive& ar) override {
+    ar.tag("verlet");
+    ar.vec(x_);
+    ar.vec(v_);
+    ar.vec(a_);
   }
 
  private:

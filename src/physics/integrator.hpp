@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "model/state_archive.hpp"
+
 namespace crackle::physics {
 
 /// Largest h = ω Δt for which the scheme is stable on the oscillator q̈ = -ω² q - 2ζω q̇:
@@ -29,6 +31,8 @@ class Integrator {
   /// Overwrite degree of freedom k with its value, rate and acceleration (higher Gear
   /// derivatives are set to zero).
   virtual void set_dof(std::size_t k, double q, double qdot, double qddot = 0.0) = 0;
+  /// Its history (Gear's scaled derivatives, Verlet's x, v, a) into or out of a checkpoint.
+  virtual void state(model::StateArchive& ar) = 0;
 };
 
 /// 6-value Gear predictor–corrector ("5th order", model-brief §3): r_k = Δt^k/k! q^(k),

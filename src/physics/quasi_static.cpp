@@ -20,6 +20,23 @@ std::vector<double> lerp(const std::vector<double>& a, const std::vector<double>
 
 QuasiStaticDriver::QuasiStaticDriver(World& world, const scene::SceneDef& def) : w_(world), def_(def) {}
 
+void QuasiStaticDriver::state(model::StateArchive& ar) {
+  ar.tag("quasi_static");
+  auto st = static_cast<std::uint8_t>(state_);
+  ar.pod(st);
+  if (ar.loading()) {
+    if (st > static_cast<std::uint8_t>(State::avalanche)) throw model::StateArchiveError("checkpoint state: a quasi-static driver state out of range");
+    state_ = static_cast<State>(st);
+  }
+  ar.pod(stats_);
+  ar.pod(seen_events_);
+  ar.pod(last_break_t_);
+  ar.pod(last_increment_);
+  ar.pod(f_max_);
+  ar.pod(tail_force_);
+  ar.pod(tail_steps_);
+}
+
 bool QuasiStaticDriver::fail(const std::string& what) {
   const std::size_t intact = w_.breakable_count() - w_.broken_count();
   if (intact <= static_cast<std::size_t>(def_.quasi_static.end_intact)) {

@@ -54,6 +54,8 @@ class QuasiStaticDriver {
   Did advance();
   [[nodiscard]] bool in_avalanche() const { return state_ == State::avalanche; }
   [[nodiscard]] const QuasiStaticStats& stats() const { return stats_; }
+  /// The driver's state into or out of a checkpoint (with the World's, World::state).
+  void state(model::StateArchive& ar);
 
   /// Load the bar quasi-statically to the first break, then return the equilibrium at
   /// fraction × its displacement and the quasi-static velocity field v0 dq/dδ there. For the

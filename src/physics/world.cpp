@@ -438,6 +438,14 @@ void World::rebuild_beam_slots() {
   layout_sums();
 }
 
+void World::relayout() {
+  // Derived arrays, rebuilt as the run builds them: the contact pairs' force-sum layout (as
+  // rebuild_neighbors), then the beam slots, whose rebuild lays out the sums of both.
+  if (def_.effects.contacts || def_.effects.bonded_contacts)
+    pair_push_.layout(n_, pairs_.size(), [&](std::size_t s) { return std::pair{pairs_[s].i, pairs_[s].j}; });
+  rebuild_beam_slots();
+}
+
 double plate_velocity(const scene::PlatesDef& p, double t) {
   if (p.ramp_time <= 0.0 || t >= p.ramp_time) return p.speed;
   if (t <= 0.0) return 0.0;

@@ -14,6 +14,7 @@
 #include "geometry/convex.hpp"
 #include "model/events.hpp"
 #include "model/snapshot.hpp"
+#include "model/state_archive.hpp"
 #include "model/specimen.hpp"
 #include "physics/beam_batch.hpp"
 #include "physics/beam_law.hpp"
@@ -188,6 +189,13 @@ class World {
     unstable_ = unstable_ || error;
   }
 
+  /// The run's whole mutable state into (or, when ar.loading(), out of) a checkpoint
+  /// (world_checkpoint.cpp): grain states, integrator history, broken beams, neighbour and plate
+  /// lists with their caches, plates, clocks, records, counters, and the quasi-static
+  /// preconditioner. Loading needs a World built from the same specimen and scene; the run then
+  /// goes on bit for bit as the one that was saved.
+  void state(model::StateArchive& ar);
+
   /// For tests: set the state of grain g (position, angle, velocity, angular velocity).
   void set_grain_state(std::size_t g, const Vec2& x, double phi, const Vec2& v, double omega);
   /// For tests: hold grain g where it is (infinite mass and moment of inertia: it is never
@@ -224,6 +232,7 @@ class World {
 
   void rebuild_neighbors();
   void rebuild_beam_slots();
+  void relayout();  // after loading a checkpoint: the pair and beam layouts of the loaded lists
   void check_health();
   void update_tip();
   [[nodiscard]] BeamResult beam_state(std::size_t b) const;
@@ -238,6 +247,7 @@ class World {
   };
   std::unique_ptr<Tangent, TangentDeleter> tangent_;
   void assemble_tangent();
+  void tangent_state(model::StateArchive& ar);  // the preconditioner's matrices (world_statics.cpp)
   /// Solves K x = b for the tangent K = -∂F/∂q at pos_, whose forces are f0 (quasi_static.linear_solver).
   bool solve_tangent(const Eigen::VectorXd& b, const std::vector<double>& f0, Eigen::VectorXd& x, bool exact = false);
   bool gmres(const Eigen::VectorXd& b, const std::vector<double>& f0, Eigen::VectorXd& x);

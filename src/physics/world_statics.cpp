@@ -34,7 +34,64 @@ struct World::Tangent {
   bool factorized = false;
   bool stale = false;  // gmres: the last solve took more than krylov_refresh iterations
   Eigen::Index pattern_nnz = -1;  // nnz of the last analysed pattern (re-analysed when it changes)
+  Mat pattern;  // the matrix whose pattern was analysed (its column ordering is the LU's), for checkpoints
 };
+
+namespace {
+void matrix_state(model::StateArchive& ar, Eigen::SparseMatrix<double>& m) {
+  std::int64_t rows = m.rows(), cols = m.cols();
+  ar.pod(rows);
+  ar.pod(cols);
+  std::vector<Eigen::Triplet<double>> t;
+  std::vector<int> r, c;
+  std::vector<double> v;
+  if (!ar.loading()) {
+    for (int o = 0; o < m.outerSize(); ++o)
+      for (Eigen::SparseMatrix<double>::InnerIterator it(m, o); it; ++it) {
+        r.push_back(static_cast<int>(it.row()));
+        c.push_back(static_cast<int>(it.col()));
+        v.push_back(it.value());
+      }
+  }
+  ar.vec(r);
+  ar.vec(c);
+  ar.vec(v);
+  if (ar.loading()) {
+    if (r.size() != c.size() || r.size() != v.size()) throw model::StateArchiveError("checkpoint state: a tangent matrix of unequal arrays");
+    for (std::size_t k = 0; k < r.size(); ++k) t.emplace_back(r[k], c[k], v[k]);
+    m.resize(rows, cols);
+    m.setFromTriplets(t.begin(), t.end());  // the same compressed matrix: entries in order, no duplicates
+  }
+}
+}  // namespace
+
+void World::tangent_state(model::StateArchive& ar) {
+  ar.tag("tangent");
+  std::uint8_t have = tangent_ != nullptr;
+  ar.pod(have);
+  if (!have) {
+    tangent_.reset();
+    return;
+  }
+  if (!tangent_) tangent_.reset(new Tangent);
+  Tangent& T = *tangent_;
+  ar.pod(T.factorized);
+  ar.pod(T.stale);
+  std::int64_t nnz = T.pattern_nnz;
+  ar.pod(nnz);
+  matrix_state(ar, T.K);
+  matrix_state(ar, T.pattern);
+  if (ar.loading()) {
+    // The LU of the saved run: its column ordering from the analysed pattern, then the same
+    // factorization of the same matrix (both deterministic), so GMRES runs as it would have.
+    T.pattern_nnz = nnz;
+    if (T.pattern.nonZeros() > 0) T.lu.analyzePattern(T.pattern);
+    if (T.factorized) {
+      T.lu.factorize(T.K);
+      if (T.lu.info() != Eigen::Success) throw model::StateArchiveError("checkpoint state: the saved tangent does not factorize again");
+    }
+  }
+}
 
 void World::TangentDeleter::operator()(Tangent* t) const { delete t; }
 World::~World() = default;
@@ -255,6 +312,7 @@ void World::assemble_tangent() {
   if (T.K.nonZeros() != T.pattern_nnz) {
     T.lu.analyzePattern(T.K);
     T.pattern_nnz = T.K.nonZeros();
+    T.pattern = T.K;
   }
   T.lu.factorize(T.K);
   T.factorized = T.lu.info() == Eigen::Success;

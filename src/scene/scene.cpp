@@ -125,6 +125,8 @@ const std::vector<KeySpec>& key_specs() {
       spec("output", &S::output, "vtu_frames", &OutputDef::vtu_frames, "-", "VTU snapshots spread over the run (0 = none)", at_least(0)),
       spec("output", &S::output, "vtu_every", &OutputDef::vtu_every, "steps", "one VTU snapshot every K steps (0 = use vtu_frames)", at_least(0)),
       spec("output", &S::output, "vtu_layout", &OutputDef::vtu_layout, "-", "inline: base64 binary inside each DataArray (every ParaView reads it); appended: one raw block after the XML (smaller, faster; ParaView 5.11 with Debian 12's patched expat cannot read it, docs/paraview.md)", {}, {"inline", "appended"}),
+      spec("output", &S::output, "checkpoint_wall", &OutputDef::checkpoint_wall, "s", "write DIR.partial/checkpoint.bin, the whole state of the run, every this many seconds of wall time (0 = never; SIGINT and SIGTERM always write one); crackle run --resume DIR.partial continues from it bit for bit (docs/model.md #31)", at_least(0)),
+      spec("output", &S::output, "checkpoint_every", &OutputDef::checkpoint_every, "τ", "also write a checkpoint every this much simulated time (loading time included under quasi-static driving); 0 = only by wall time", at_least(0)),
       spec("output", &S::output, "vtu_compression", &OutputDef::vtu_compression, "-", "compressor of the VTU data blocks: lz4 is fast; zlib writes 0.73× the bytes in 3× the time (docs/performance.md, \"VTU layout\")", {}, {"lz4", "zlib", "none"}),
       // [render]
       spec("render", &S::render, "enabled", &RenderDef::enabled, "-", "render frames while simulating"),

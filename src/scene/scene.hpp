@@ -137,6 +137,8 @@ struct OutputDef {
   std::int64_t vtu_every = 0;        ///< or: one VTU snapshot every K steps (0 = off)
   std::string vtu_layout = "inline";  ///< "inline" binary (every reader) | "appended" raw
   std::string vtu_compression = "lz4";  ///< "lz4" | "zlib" | "none"
+  double checkpoint_wall = 300.0;    ///< a checkpoint every this many seconds of wall time (0 = off)
+  double checkpoint_every = 0.0;     ///< and/or every this much simulated time [τ] (0 = off)
 };
 
 struct RenderDef {

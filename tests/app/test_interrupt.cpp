@@ -91,6 +91,14 @@ TEST(Interrupt, SigtermKeepsEveryResultInThePartialFolderAndSaysSo) {
     const auto a = crackle::test::run_crackle("analyze " + part.string() + " -o " + (d / "an").string() + " -q");
     EXPECT_NE(a.code, 0) << a.output;
     EXPECT_NE(a.output.find("an incomplete run"), std::string::npos) << a.output;
+    // The signal wrote a checkpoint of the state it stopped in: the run resumes from it to the
+    // very bytes of the uninterrupted run (the interruption's own last rows are cut off again).
+    EXPECT_TRUE(fs::exists(part / "checkpoint.bin"));
+    const auto res = crackle::test::run_crackle("run --resume " + part.string() + " -q");
+    ASSERT_EQ(res.code, 0) << res.output;
+    EXPECT_TRUE(slurp(out / "events.csv") == ref.events) << sig;
+    EXPECT_TRUE(slurp(out / "force.csv") == ref.force) << sig;
+    EXPECT_TRUE(slurp(out / "energy.csv") == ref.energy) << sig;
   }
 }
 
