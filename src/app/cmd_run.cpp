@@ -202,8 +202,16 @@ class FrameSink {
     if (movie_) movie_->close();
   }
   [[nodiscard]] std::size_t frames() const { return count_; }
-  /// Resuming: the frames written before the checkpoint are on disk; the next is number `n`.
-  void resume_at(std::size_t n) { count_ = n; }
+  /// Resuming: the frames written before the checkpoint are on disk as PNG files; the next is
+  /// number `n`. A movie starts again from them (the killed run's ffmpeg never finished it), so
+  /// it gets the same frames as the uninterrupted run's.
+  void resume_at(std::size_t n) {
+    count_ = n;
+    if (movie_)
+      for (std::size_t k = 0; k < n; ++k)
+        movie_->add_frame(render::read_png_rgb(dir_ / "frames" / fmt::format("frame_{:06d}.png", k),
+                                               static_cast<int>(def_.width), static_cast<int>(def_.height)));
+  }
 
  private:
   std::filesystem::path dir_;
@@ -319,10 +327,10 @@ int cmd_run(const CommonOptions& opt_in, const std::string& resume) {
   std::optional<io::Checkpoint> checkpoint;
   if (!resume.empty()) {
     checkpoint = io::read_checkpoint(resume_dir, io::scene_fingerprint(def));
-    if (def.render.enabled && def.render.movie)
+    if (def.render.enabled && def.render.movie && !def.render.png)
       throw scene::SceneError(fmt::format(
-          "{}: key 'render.movie': a movie cannot be resumed (its frames before the checkpoint went to an ffmpeg that "
-          "was killed); set render.movie = false and encode movie.mp4 from the PNG frames afterwards",
+          "{}: key 'render.png': a movie resumes from the PNG frames of the run before the checkpoint, but this run "
+          "kept none (render.png = false): its movie cannot be resumed. Set render.movie = false to resume without it",
           opt.scene));
   }
   const model::Specimen sp = model::build_specimen(def);

@@ -28,6 +28,7 @@
 #include <thread>
 
 #include "app/commands.hpp"
+#include "io/checkpoint.hpp"
 #include "io/output_dir.hpp"
 #include "scene/scene.hpp"
 
@@ -281,6 +282,13 @@ bool complete(const fs::path& dir) { return fs::exists(dir / "summary.json"); }
 pid_t launch(const std::string& scene_abs, const fs::path& run_dir, const std::vector<std::string>& overrides,
              const fs::path& log) {
   std::vector<std::string> args{"crackle", "run", scene_abs, "-o", run_dir.string(), "--quiet"};
+  // An interrupted run with a checkpoint continues from it (its scene and overrides are the
+  // ones it was started with, which crackle run checks against the checkpoint).
+  const fs::path partial = fs::path(run_dir.string() + ".partial");
+  if (fs::exists(partial / io::kCheckpointFile)) {
+    args.emplace_back("--resume");
+    args.push_back(partial.string());
+  }
   if (!overrides.empty()) {
     args.emplace_back("--set");
     args.insert(args.end(), overrides.begin(), overrides.end());

@@ -15,6 +15,7 @@
 #include <vtkImageData.h>
 #include <vtkNew.h>
 #include <vtkOpenGLPolyDataMapper.h>
+#include <vtkPNGReader.h>
 #include <vtkPNGWriter.h>
 #include <vtkPen.h>
 #include <vtkPlot.h>
@@ -1046,6 +1047,26 @@ void FrameRenderer::write_png(const std::filesystem::path& path) const {
   writer->Write();
   if (writer->GetErrorCode() != 0 || !std::filesystem::exists(path))
     throw RenderError("cannot write PNG " + path.string());
+}
+
+std::vector<std::uint8_t> read_png_rgb(const std::filesystem::path& path, int width, int height) {
+  if (!std::filesystem::exists(path)) throw RenderError("cannot read PNG " + path.string() + ": no such file");
+  vtkNew<vtkPNGReader> reader;
+  reader->SetFileName(path.string().c_str());
+  reader->Update();
+  vtkImageData* image = reader->GetOutput();
+  int dims[3] = {0, 0, 0};
+  image->GetDimensions(dims);
+  if (reader->GetErrorCode() != 0 || dims[0] != width || dims[1] != height || image->GetNumberOfScalarComponents() != 3 ||
+      image->GetScalarType() != VTK_UNSIGNED_CHAR)
+    throw RenderError(fmt::format("cannot read PNG {}: expected an RGB image of {} x {}, found {} x {} with {} components",
+                                  path.string(), width, height, dims[0], dims[1], image->GetNumberOfScalarComponents()));
+  const auto* src = static_cast<const unsigned char*>(image->GetScalarPointer());
+  const std::size_t row = static_cast<std::size_t>(width) * 3;
+  std::vector<std::uint8_t> rgb(row * static_cast<std::size_t>(height));
+  for (int y = 0; y < height; ++y)  // vtkImageData rows run bottom-up
+    std::memcpy(rgb.data() + static_cast<std::size_t>(height - 1 - y) * row, src + static_cast<std::size_t>(y) * row, row);
+  return rgb;
 }
 
 std::optional<Pixel> FrameRenderer::project(View pane, const Vec2& p) const {

@@ -106,4 +106,9 @@ class FrameRenderer {
   model::Vec2 last_tip_{0.0, 0.0};
 };
 
+/// The pixels of a PNG frame written by FrameRenderer::write_png, top row first (as render_rgb
+/// returns them), for re-encoding a movie when a run resumes. Throws RenderError when the file
+/// cannot be read or is not an RGB image of width × height.
+std::vector<std::uint8_t> read_png_rgb(const std::filesystem::path& path, int width, int height);
+
 }  // namespace crackle::render

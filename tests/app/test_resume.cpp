@@ -52,13 +52,14 @@ const std::string kSource = CRACKLE_SOURCE_DIR;
 // constant-speed case). The wait policy changes no result.
 const std::string kPassive = "OMP_WAIT_POLICY=passive " + std::string(CRACKLE_EXE) + " ";
 
-/// The files compared byte for byte: the logs, the VTU indices and every VTU frame.
+/// The files compared byte for byte: the logs, the VTU indices and frames, the rendered frames
+/// and the movie.
 std::vector<fs::path> compared_files(const fs::path& run) {
   std::vector<fs::path> files = {"events.csv", "force.csv", "energy.csv"};
   for (const auto& e : fs::recursive_directory_iterator(run)) {
     const auto rel = fs::relative(e.path(), run);
     const auto ext = rel.extension().string();
-    if (ext == ".vtu" || ext == ".series" || ext == ".pvd") files.push_back(rel);
+    if (ext == ".vtu" || ext == ".series" || ext == ".pvd" || ext == ".png" || ext == ".mp4") files.push_back(rel);
   }
   std::sort(files.begin(), files.end());
   return files;
@@ -209,6 +210,14 @@ TEST(Resume, ConstantSpeedWithVtuFrames) {
               2});
 }
 
+// A rendered run: the PNG frames, and the movie, which a resume encodes again from the frames
+// before the checkpoint.
+TEST(Resume, RenderedFramesAndMovie) {
+  check_case({"render", "stretching",
+              kLogs + " render.enabled=true render.frames=80 render.width=320 render.height=180 render.on_breaks=false", 20.0,
+              {{Hook::brk}, {Hook::checkpoint}, {Hook::call}}, 1});
+}
+
 TEST(Resume, RefusesAnotherSceneAnotherBuildAndADamagedCheckpoint) {
   const fs::path dir = temp_dir("refuse");
   const fs::path partial = dir / "run.partial";
@@ -249,6 +258,18 @@ TEST(Resume, RefusesAnotherSceneAnotherBuildAndADamagedCheckpoint) {
   const auto none = crackle::test::run_crackle("run --resume " + (dir / "nothing").string() + " -q");
   EXPECT_EQ(none.code, 2) << none.output;
   EXPECT_NE(none.output.find("no such folder"), std::string::npos) << none.output;
+  // A movie without PNG frames cannot be encoded again from them.
+  {
+    const fs::path movie = dir / "movie.partial";
+    const auto k = crackle::test::run_shell("CRACKLE_TEST_KILL_AT_BREAK=5 " + std::string(CRACKLE_EXE) + " run " + scene +
+                                            " -q -o " + (dir / "movie").string() +
+                                            " --set output.checkpoint_every=20 run.threads=1 render.enabled=true "
+                                            "render.png=false render.width=320 render.height=180");
+    ASSERT_TRUE(k.code == 137 || k.code == -1) << k.output;
+    const auto res = crackle::test::run_crackle("run --resume " + movie.string() + " -q");
+    EXPECT_EQ(res.code, 2) << res.output;
+    EXPECT_NE(res.output.find("key 'render.png'"), std::string::npos) << res.output;
+  }
   // The untouched checkpoint still resumes.
   std::ofstream(partial / "checkpoint.bin", std::ios::binary | std::ios::trunc) << good;
   r = crackle::test::run_crackle("run --resume " + partial.string() + " -q");
