@@ -26,6 +26,8 @@ PACKAGES=(
   paraview xvfb xauth
   # the scene-parser fuzzer (tests/fuzz): clang with libFuzzer and the sanitizers
   clang libclang-rt-14-dev
+  # crackle sweep under mpirun (issue 18; libvtk9-dev pulls the library in, the launcher is named here)
+  libopenmpi-dev openmpi-bin
 )
 # Only what is missing: on a machine that has everything this is a quick check, so every entry
 # point (.ci/demo, .ci/test, .ci/run) can call it.

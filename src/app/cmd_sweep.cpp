@@ -27,6 +27,11 @@
 #include <set>
 #include <thread>
 
+// The C API only (Open MPI's mpi.h would pull in its deprecated C++ bindings).
+#define OMPI_SKIP_MPICXX 1
+#define MPICH_SKIP_MPICXX 1
+#include <mpi.h>
+
 #include "app/commands.hpp"
 #include "io/checkpoint.hpp"
 #include "io/output_dir.hpp"
@@ -49,6 +54,14 @@ struct SweepOptions {
   bool quiet = false;
   bool dry_run = false;
   bool force = false;
+  // SLURM (docs/analysis.md, "On a cluster")
+  bool slurm = false;             ///< write DIR/slurm/array.sh and the manifest; run nothing
+  unsigned slurm_tasks = 0;       ///< array tasks (0: one per pending run, at most 1000)
+  unsigned slurm_cpus = 1;        ///< cores per task (run.threads of its runs)
+  std::string slurm_time = "24:00:00";
+  std::vector<std::string> slurm_options;  ///< extra #SBATCH lines
+  int array_task = -1;            ///< the chunk entry point: this task's runs are those with index % tasks == task
+  unsigned array_tasks = 0;
 };
 
 struct Axis {
@@ -62,7 +75,8 @@ struct PlannedRun {
   std::vector<std::pair<std::string, std::string>> point;  ///< axis key → value
   std::int64_t seed = 0;
   std::vector<std::string> overrides;                       ///< every --set given to the child
-  enum class Status { pending, complete, done, failed, interrupted } status = Status::pending;
+  enum class Status { pending, complete, done, failed, interrupted, running } status = Status::pending;
+  int rank = 0;  ///< the MPI rank that ran it (0 without MPI)
   int exit_code = 0;
   double wall_s = 0.0;
 };
@@ -74,6 +88,7 @@ const char* status_name(PlannedRun::Status s) {
     case PlannedRun::Status::done: return "done";
     case PlannedRun::Status::failed: return "failed";
     case PlannedRun::Status::interrupted: return "interrupted";
+    case PlannedRun::Status::running: return "running";
   }
   return "?";
 }
@@ -271,6 +286,7 @@ nlohmann::json sweep_json(const SweepOptions& opt, const Plan& plan, const std::
       jr["wall_s"] = r.wall_s;
     }
     if (r.status == PlannedRun::Status::failed) jr["log"] = r.rel + ".log";
+    if (r.rank > 0) jr["mpi_rank"] = r.rank;
     runs.push_back(jr);
   }
   j["runs"] = runs;
@@ -309,11 +325,201 @@ pid_t launch(const std::string& scene_abs, const fs::path& run_dir, const std::v
   return pid;
 }
 
-int cmd_sweep(const SweepOptions& opt) {
-  const unsigned jobs = opt.jobs > 0 ? opt.jobs : std::max(1u, std::thread::hardware_concurrency());
+/// Hands out the runs of a sweep. Without MPI: in plan order, in this process. Under mpirun
+/// (Open MPI; found by OMPI_COMM_WORLD_SIZE, or PMIX_RANK / PMI_RANK of another launcher), rank 0
+/// owns the plan and answers the other ranks' requests for the next run (dynamic distribution:
+/// a rank asks when one of its -j slots is free); every rank runs its runs as child processes,
+/// as without MPI, and sends rank 0 their outcomes at the end. Rank 0 writes sweep.json.
+class Distributor {
+ public:
+  static constexpr int kAsk = 11, kGive = 12, kResult = 13;
+  Distributor() {
+    const bool launched = std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMIX_RANK") || std::getenv("PMI_RANK");
+    if (!launched) return;
+    int provided = 0;
+    MPI_Init_thread(nullptr, nullptr, MPI_THREAD_SINGLE, &provided);
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+    MPI_Comm_size(MPI_COMM_WORLD, &size_);
+    MPI_Comm local;
+    MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, rank_, MPI_INFO_NULL, &local);
+    MPI_Comm_size(local, &local_size_);
+    MPI_Comm_free(&local);
+    active_ = true;
+  }
+  ~Distributor() {
+    if (active_) MPI_Finalize();
+  }
+  Distributor(const Distributor&) = delete;
+  Distributor& operator=(const Distributor&) = delete;
+
+  [[nodiscard]] bool mpi() const { return active_ && size_ > 1; }
+  /// A SLURM array task: only the runs with index % tasks == task.
+  void chunk(unsigned task, unsigned tasks) {
+    task_ = task;
+    tasks_ = tasks;
+  }
+  [[nodiscard]] bool in_chunk(std::size_t k) const { return tasks_ == 0 || k % tasks_ == task_; }
+  [[nodiscard]] bool root() const { return rank_ == 0; }
+  [[nodiscard]] int rank() const { return rank_; }
+  [[nodiscard]] int size() const { return size_; }
+  /// Ranks on this node (they share its cores).
+  [[nodiscard]] unsigned local_size() const { return static_cast<unsigned>(std::max(1, local_size_)); }
+
+  /// Rank 0 tells the others whether the sweep starts (false: a bad scene or sweep.json).
+  bool agree(bool ok) {
+    if (!mpi()) return ok;
+    int v = ok ? 1 : 0;
+    MPI_Bcast(&v, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    return v != 0;
+  }
+  /// The index of the next pending run, or none. Rank 0 (and a process without MPI) takes it from
+  /// the plan; the others ask rank 0.
+  std::optional<std::size_t> claim(std::vector<PlannedRun>& runs, std::size_t& next) {
+    if (!mpi() || root()) return take(runs, next);
+    int ask = 0;
+    MPI_Send(&ask, 1, MPI_INT, 0, kAsk, MPI_COMM_WORLD);
+    long long idx = -1;
+    MPI_Recv(&idx, 1, MPI_LONG_LONG, 0, kGive, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    if (idx < 0) return std::nullopt;
+    runs[static_cast<std::size_t>(idx)].status = PlannedRun::Status::running;
+    return static_cast<std::size_t>(idx);
+  }
+  /// Rank 0: answers the requests that are waiting (none when `stopping`: every answer is "no more").
+  void serve(std::vector<PlannedRun>& runs, std::size_t& next, bool stopping) {
+    if (!mpi() || !root()) return;
+    int flag = 1;
+    while (true) {
+      MPI_Status st;
+      MPI_Iprobe(MPI_ANY_SOURCE, kAsk, MPI_COMM_WORLD, &flag, &st);
+      if (!flag) return;
+      int msg = 0;
+      MPI_Recv(&msg, 1, MPI_INT, st.MPI_SOURCE, kAsk, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      if (msg == 1) {  // that rank has finished
+        ++left_;
+        continue;
+      }
+      const auto got = stopping ? std::nullopt : take(runs, next);
+      const long long idx = got ? static_cast<long long>(*got) : -1;
+      MPI_Send(&idx, 1, MPI_LONG_LONG, st.MPI_SOURCE, kGive, MPI_COMM_WORLD);
+    }
+  }
+  [[nodiscard]] bool others_done() const { return !mpi() || !root() || left_ == size_ - 1; }
+  /// A rank other than 0: no more requests; then its runs' outcomes to rank 0.
+  void finish(const std::vector<PlannedRun>& runs, const std::vector<std::size_t>& mine) {
+    if (!mpi() || root()) return;
+    int bye = 1;
+    MPI_Send(&bye, 1, MPI_INT, 0, kAsk, MPI_COMM_WORLD);
+    std::vector<double> out;
+    for (const auto k : mine)
+      out.insert(out.end(), {static_cast<double>(k), static_cast<double>(static_cast<int>(runs[k].status)),
+                             static_cast<double>(runs[k].exit_code), runs[k].wall_s});
+    MPI_Send(out.data(), static_cast<int>(out.size()), MPI_DOUBLE, 0, kResult, MPI_COMM_WORLD);
+  }
+  /// Rank 0: the other ranks' outcomes into the plan; returns how many of them ended and failed.
+  std::pair<std::size_t, std::size_t> collect(std::vector<PlannedRun>& runs) {
+    std::size_t ended = 0, failed = 0;
+    if (!mpi() || !root()) return {0, 0};
+    for (int r = 1; r < size_; ++r) {
+      MPI_Status st;
+      MPI_Probe(MPI_ANY_SOURCE, kResult, MPI_COMM_WORLD, &st);
+      int n = 0;
+      MPI_Get_count(&st, MPI_DOUBLE, &n);
+      std::vector<double> in(static_cast<std::size_t>(n));
+      MPI_Recv(in.data(), n, MPI_DOUBLE, st.MPI_SOURCE, kResult, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      for (std::size_t k = 0; k + 3 < in.size(); k += 4) {
+        auto& run = runs[static_cast<std::size_t>(in[k])];
+        run.status = static_cast<PlannedRun::Status>(static_cast<int>(in[k + 1]));
+        run.exit_code = static_cast<int>(in[k + 2]);
+        run.wall_s = in[k + 3];
+        run.rank = st.MPI_SOURCE;
+        if (run.status == PlannedRun::Status::done || run.status == PlannedRun::Status::failed) ++ended;
+        if (run.status == PlannedRun::Status::failed) ++failed;
+      }
+    }
+    // Runs handed out whose rank sent no outcome for them cannot be: every rank reports all it took.
+    return {ended, failed};
+  }
+  /// Every rank exits with rank 0's code.
+  int exit_code(int code) {
+    if (!mpi()) return code;
+    MPI_Bcast(&code, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    return code;
+  }
+
+ private:
+  std::optional<std::size_t> take(std::vector<PlannedRun>& runs, std::size_t& next) const {
+    while (next < runs.size() && (runs[next].status != PlannedRun::Status::pending || !in_chunk(next))) ++next;
+    if (next >= runs.size()) return std::nullopt;
+    runs[next].status = PlannedRun::Status::running;  // taken: its outcome is set when it ends
+    return next++;
+  }
+  bool active_ = false;
+  unsigned task_ = 0, tasks_ = 0;
+  int rank_ = 0, size_ = 1, local_size_ = 1;
+  int left_ = 0;
+};
+
+/// A word for a POSIX shell, in single quotes.
+std::string shell_quote(const std::string& w) {
+  std::string q = "'";
+  for (const char c : w) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+/// DIR/slurm/array.sh: a job array whose task K runs the chunk K of the sweep through the same
+/// entry point (`crackle sweep ... --array-task K --array-tasks N`), with this executable.
+fs::path write_slurm_script(const SweepOptions& opt, const std::string& scene_abs, const fs::path& root,
+                            std::size_t pending) {
+  const unsigned tasks = opt.slurm_tasks > 0 ? opt.slurm_tasks
+                                             : static_cast<unsigned>(std::clamp<std::size_t>(pending, 1, 1000));
+  const fs::path exe = fs::read_symlink("/proc/self/exe");
+  std::string cmd = shell_quote(exe.string()) + " sweep " + shell_quote(scene_abs) + " -o " +
+                    shell_quote(fs::absolute(root).lexically_normal().string());
+  if (!opt.set.empty()) {
+    cmd += " --set";
+    for (const auto& k : opt.set) cmd += " " + shell_quote(k);
+  }
+  cmd += " --seeds " + shell_quote(opt.seeds) + (opt.redraw ? " --redraw-structure" : "") + (opt.force ? " --force" : "");
+  cmd += " -j 1 -q --array-task \"$SLURM_ARRAY_TASK_ID\" --array-tasks " + std::to_string(tasks);
+  std::string text = "#!/bin/bash\n# Written by crackle sweep --slurm; submit with: sbatch " + (root / "slurm" / "array.sh").string() +
+                     "\n# Task K runs the runs of index % " + std::to_string(tasks) +
+                     " == K (round robin over the sweep's run list). Submit it again to go on after a time limit:\n"
+                     "# complete runs are skipped, interrupted ones resume from their checkpoints (docs/analysis.md).\n";
+  text += "#SBATCH --job-name=crackle-sweep\n";
+  text += fmt::format("#SBATCH --array=0-{}\n", tasks - 1);
+  text += fmt::format("#SBATCH --ntasks=1\n#SBATCH --cpus-per-task={}\n", opt.slurm_cpus);
+  text += "#SBATCH --time=" + opt.slurm_time + "\n";
+  text += "#SBATCH --output=" + (fs::absolute(root) / "slurm" / "task-%a.log").lexically_normal().string() + "\n";
+  // SIGTERM to the batch shell (crackle itself, by exec) 120 s before the time limit: the runs
+  // write their checkpoints and stop.
+  text += "#SBATCH --signal=B:TERM@120\n";
+  for (const auto& o : opt.slurm_options) text += "#SBATCH " + o + "\n";
+  text += "export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}\n";
+  text += "exec " + cmd + "\n";
+  fs::create_directories(root / "slurm");
+  const fs::path path = root / "slurm" / "array.sh";
+  io::write_text_atomic(path, text);
+  fs::permissions(path, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec, fs::perm_options::add);
+  return path;
+}
+
+int cmd_sweep(const SweepOptions& opt_in) {
+  SweepOptions opt = opt_in;
+  const bool task_mode = opt.array_task >= 0;
+  if (task_mode && (opt.array_tasks == 0 || static_cast<unsigned>(opt.array_task) >= opt.array_tasks))
+    throw SceneError(fmt::format("--array-task {}: expected 0 ≤ task < --array-tasks ({})", opt.array_task, opt.array_tasks));
+  // A SLURM array's runs use the cores of their task: run.threads = --slurm-cpus unless set.
+  if (opt.slurm && std::none_of(opt.set.begin(), opt.set.end(), [](const std::string& k) { return k.rfind("run.threads=", 0) == 0; }))
+    opt.set.push_back(fmt::format("run.threads={}", opt.slurm_cpus));
+  Distributor dist;
+  if (task_mode) dist.chunk(static_cast<unsigned>(opt.array_task), opt.array_tasks);
+  // Under MPI the ranks of a node share its cores: -j runs per rank (default: its share of the
+  // cores), and threads per run the cores over all runs at once on the node.
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const unsigned jobs = opt.jobs > 0 ? opt.jobs : std::max(1u, cores / dist.local_size());
   if (!fs::exists(opt.scene)) throw SceneError(fmt::format("{}: no such scene file", opt.scene));
   const std::string scene_abs = fs::absolute(opt.scene).lexically_normal().string();
-  Plan plan = make_plan(opt, jobs);
+  Plan plan = make_plan(opt, jobs * dist.local_size());
   // Every run's scene is checked before anything starts: a typo fails the sweep, not run 17.
   for (const auto& r : plan.runs) (void)scene::load_scene(scene_abs, r.overrides);
 
@@ -324,6 +530,7 @@ int cmd_sweep(const SweepOptions& opt) {
   const auto n_skip = static_cast<std::size_t>(std::count_if(
       plan.runs.begin(), plan.runs.end(), [](const PlannedRun& r) { return r.status == PlannedRun::Status::complete; }));
 
+  if (opt.dry_run && !dist.root()) return 0;
   if (opt.dry_run) {
     for (const auto& r : plan.runs) {
       std::string ov;
@@ -335,8 +542,19 @@ int cmd_sweep(const SweepOptions& opt) {
     return 0;
   }
 
-  fs::create_directories(root);
   const fs::path sj = root / "sweep.json";
+  auto sweep_doc = [&] {
+    auto j = sweep_json(opt, plan, scene_abs, jobs);
+    if (dist.mpi()) j["mpi_ranks"] = dist.size();
+    return j;
+  };
+  if (!dist.root()) {
+    if (!dist.agree(false)) return 2;  // rank 0 found the sweep.json of another sweep
+  } else {
+   try {
+  fs::create_directories(root);
+  if (task_mode && !fs::exists(sj))
+    throw SceneError(fmt::format("{}: no sweep manifest: an array task runs a sweep that crackle sweep --slurm wrote", sj.string()));
   if (fs::exists(sj) && !opt.force) {
     std::ifstream in(sj);
     nlohmann::json old;
@@ -353,7 +571,20 @@ int cmd_sweep(const SweepOptions& opt) {
           "ensembles (use another -o, or --force)",
           sj.string()));
   }
-  io::write_text_atomic(sj, sweep_json(opt, plan, scene_abs, jobs).dump(2) + "\n");
+  if (!task_mode) io::write_text_atomic(sj, sweep_doc().dump(2) + "\n");  // tasks write slurm/task-K.json
+   } catch (...) {
+    dist.agree(false);
+    throw;
+   }
+    dist.agree(true);
+  }
+  if (opt.slurm) {
+    const std::size_t pending = n_total - n_skip;
+    const fs::path script = write_slurm_script(opt, scene_abs, root, pending);
+    std::printf("crackle sweep: %zu runs, %zu complete; SLURM job array written: %s\n  submit: sbatch %s\n", n_total,
+                n_skip, script.c_str(), script.c_str());
+    return 0;
+  }
 
   struct sigaction sa {};
   sa.sa_handler = on_signal;
@@ -366,6 +597,8 @@ int cmd_sweep(const SweepOptions& opt) {
   const bool tty = isatty(fileno(stderr)) != 0;
   std::map<pid_t, std::pair<std::size_t, Clock::time_point>> running;
   std::size_t next = 0, finished = 0, failed = 0;
+  bool more = true;               // runs left to claim
+  std::vector<std::size_t> mine;  // the runs this process ran
   auto last_print = t0 - std::chrono::hours(1);
   bool printed = false;
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
@@ -388,21 +621,23 @@ int cmd_sweep(const SweepOptions& opt) {
   };
 
   while (true) {
-    while (g_signal.load() == 0 && running.size() < jobs && next < plan.runs.size()) {
-      auto& r = plan.runs[next];
-      if (r.status != PlannedRun::Status::pending) {
-        ++next;
-        continue;
+    while (g_signal.load() == 0 && running.size() < jobs && more) {
+      const auto k = dist.claim(plan.runs, next);
+      if (!k) {
+        more = false;
+        break;
       }
+      auto& r = plan.runs[*k];
       const fs::path dir = root / r.rel;
       fs::create_directories(dir.parent_path());
       fs::path log = dir;
       log += ".log";
       const pid_t pid = launch(scene_abs, dir, r.overrides, log);
-      running[pid] = {next, Clock::now()};
-      ++next;
+      running[pid] = {*k, Clock::now()};
+      mine.push_back(*k);
       progress(false);
     }
+    dist.serve(plan.runs, next, g_signal.load() != 0);
     if (running.empty()) break;
     int status = 0;
     const pid_t pid = waitpid(-1, &status, WNOHANG);
@@ -416,7 +651,7 @@ int cmd_sweep(const SweepOptions& opt) {
         running.clear();
         break;
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      std::this_thread::sleep_for(std::chrono::milliseconds(dist.mpi() ? 20 : 100));
       progress(false);
       continue;
     }
@@ -446,7 +681,36 @@ int cmd_sweep(const SweepOptions& opt) {
     progress(true);
   }
   if (tty && printed && !opt.quiet) std::fprintf(stderr, "\n");
-  io::write_text_atomic(sj, sweep_json(opt, plan, scene_abs, jobs).dump(2) + "\n");
+  // Rank 0 answers "no more" until every other rank has finished, then collects their outcomes.
+  while (!dist.others_done()) {
+    dist.serve(plan.runs, next, true);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (!dist.root()) {
+    dist.finish(plan.runs, mine);
+    return dist.exit_code(0);
+  }
+  {
+    const auto [ended, failed_there] = dist.collect(plan.runs);
+    finished += ended;
+    failed += failed_there;
+  }
+  for (auto& r : plan.runs)  // taken but stopped by a signal before it was started: still to run
+    if (r.status == PlannedRun::Status::running) r.status = PlannedRun::Status::pending;
+  if (task_mode) {
+    // This task's runs only; sweep.json stays the manifest (tasks run at once and never write it).
+    auto j = sweep_doc();
+    nlohmann::json mine_j = nlohmann::json::array();
+    for (std::size_t k = 0; k < plan.runs.size(); ++k)
+      if (dist.in_chunk(k)) mine_j.push_back(j["runs"][k]);
+    j["runs"] = mine_j;
+    j["array_task"] = opt.array_task;
+    j["array_tasks"] = opt.array_tasks;
+    fs::create_directories(root / "slurm");
+    io::write_text_atomic(root / "slurm" / fmt::format("task-{}.json", opt.array_task), j.dump(2) + "\n");
+  } else {
+    io::write_text_atomic(sj, sweep_doc().dump(2) + "\n");
+  }
 
   std::vector<std::string> failed_runs;
   for (const auto& r : plan.runs)
@@ -454,7 +718,7 @@ int cmd_sweep(const SweepOptions& opt) {
   if (g_signal.load() != 0) {
     std::fprintf(stderr, "crackle sweep: interrupted; %zu/%zu runs complete. Run the same command again to resume.\n",
                  n_skip + finished - failed, n_total);
-    return 130;
+    return dist.exit_code(130);
   }
   if (!opt.quiet)
     std::printf("crackle sweep: %zu runs in %s: %zu done, %zu skipped (complete), %zu failed; %s\n", n_total,
@@ -463,9 +727,9 @@ int cmd_sweep(const SweepOptions& opt) {
     std::string list;
     for (const auto& f : failed_runs) list += "\n  " + (root / f).string() + "  (log: " + (root / f).string() + ".log)";
     std::fprintf(stderr, "crackle sweep: error: %zu run(s) failed:%s\n", failed_runs.size(), list.c_str());
-    return 1;
+    return dist.exit_code(1);
   }
-  return 0;
+  return dist.exit_code(0);
 }
 
 const RegisterCommand reg_sweep{
@@ -493,6 +757,17 @@ const RegisterCommand reg_sweep{
        sub.add_flag("-q,--quiet", opt->quiet, "no progress line");
        sub.add_flag("-n,--dry-run", opt->dry_run, "print the runs and which are complete; start nothing");
        sub.add_flag("--force", opt->force, "resume even if DIR/sweep.json records another scene or settings");
+       sub.add_flag("--slurm", opt->slurm,
+                    "write DIR/sweep.json and a SLURM job array DIR/slurm/array.sh (submit it with sbatch) instead of running");
+       sub.add_option("--slurm-tasks", opt->slurm_tasks, "array tasks (0: one per run to do, at most 1000)")->capture_default_str();
+       sub.add_option("--slurm-cpus", opt->slurm_cpus, "cores per array task, the runs' run.threads")->capture_default_str();
+       sub.add_option("--slurm-time", opt->slurm_time, "time limit per task (#SBATCH --time)")->capture_default_str();
+       sub.add_option("--slurm-option", opt->slurm_options, "an extra #SBATCH line, e.g. --slurm-option '--partition=short'")
+           ->take_all();
+       sub.add_option("--array-task", opt->array_task,
+                      "run only the chunk of this SLURM array task (the runs of index % --array-tasks == K); the entry "
+                      "point of DIR/slurm/array.sh");
+       sub.add_option("--array-tasks", opt->array_tasks, "the number of array tasks the sweep is split into");
        return std::function<int()>([opt] { return cmd_sweep(*opt); });
      }}};
 
