@@ -28,6 +28,8 @@ PACKAGES=(
   clang libclang-rt-14-dev
   # crackle sweep under mpirun (issue 18; libvtk9-dev pulls the library in, the launcher is named here)
   libopenmpi-dev openmpi-bin
+  # a real single-node SLURM for the job-array test (tests/cluster/slurm_local.sh starts its daemons)
+  slurmctld slurmd slurm-client munge
 )
 # Only what is missing: on a machine that has everything this is a quick check, so every entry
 # point (.ci/demo, .ci/test, .ci/run) can call it.
