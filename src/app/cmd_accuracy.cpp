@@ -32,6 +32,7 @@
 #include "analysis/events_io.hpp"
 #include "app/accuracy_study.hpp"
 #include "app/commands.hpp"
+#include "ensemble/process_pool.hpp"
 #include "io/output_dir.hpp"
 #include "physics/integrator.hpp"
 #include "scene/scene.hpp"
@@ -58,8 +59,6 @@ struct AccuracyOptions {
   bool quiet = false;
 };
 
-std::atomic<int> g_signal{0};
-extern "C" void on_accuracy_signal(int sig) { g_signal.store(sig); }
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p);
@@ -74,27 +73,7 @@ std::string trim(std::string s) {
   return b == std::string::npos ? std::string() : s.substr(b);
 }
 
-/// Spawns `exe args...` with stdout and stderr to `log` (stdin from /dev/null).
-pid_t spawn(const std::string& exe, std::vector<std::string> args, const fs::path& log) {
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  const std::string log_s = log.string();
-  posix_spawn_file_actions_addopen(&fa, 1, log_s.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-  pid_t pid = 0;
-  const int rc = posix_spawnp(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) throw std::runtime_error(fmt::format("cannot start {}: {}", exe, std::strerror(rc)));
-  return pid;
-}
-
-int wait_exit_code(int status) {
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
-}
+using ensemble::spawn;
 
 /// Where src/figures/accuracy.py is: $CRACKLE_SOURCE_DIR/src/figures, the source tree this file
 /// was compiled from, then relative to the executable (build/<dir>/src/app/crackle or
@@ -228,51 +207,41 @@ int cmd_accuracy(const AccuracyOptions& opt) {
   fs::create_directories(root);
   io::write_text_atomic(base_toml, base_text);
 
-  struct sigaction sa {};
-  sa.sa_handler = on_accuracy_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-
-  std::map<pid_t, std::pair<std::size_t, Clock::time_point>> running;
+  const ensemble::StopOnSignal signals;  // SIGINT/SIGTERM: stop the children, leave a resumable study
+  ensemble::ProcessPool running(jobs);
   std::vector<std::string> failed;
   std::size_t next = 0, finished = 0;
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t_start).count(); };
   while (true) {
-    while (g_signal.load() == 0 && running.size() < jobs && next < todo.size()) {
+    while (ensemble::StopOnSignal::stop() == 0 && !running.full() && next < todo.size()) {
       const auto& j = todo[next];
       const fs::path dir = root / j.rel;
       fs::create_directories(dir.parent_path());
-      std::vector<std::string> args{"crackle", "run", fs::absolute(base_toml).string(), "-o", dir.string(), "--quiet",
-                                    "--set"};
+      std::vector<std::string> args{"crackle", "run", fs::absolute(base_toml).string(), "-o", dir.string(), "--quiet"};
+      const auto resume = ensemble::resume_args(dir);
+      args.insert(args.end(), resume.begin(), resume.end());
+      args.emplace_back("--set");
       const auto ov = acc::run_overrides(plan.settings[j.setting], plan.seeds[j.seed], threads);
       args.insert(args.end(), ov.begin(), ov.end());
       fs::path log = dir;
       log += ".log";
-      running[spawn("/proc/self/exe", args, log)] = {next, Clock::now()};
+      running.start(next, spawn("/proc/self/exe", args, log));
       ++next;
     }
     if (running.empty()) break;
-    int status = 0;
-    rusage ru{};
-    const pid_t pid = wait4(-1, &status, WNOHANG, &ru);
-    if (pid == 0 || (pid < 0 && errno == EINTR)) {
-      if (g_signal.load() != 0) {
-        for (const auto& [p, info] : running) kill(p, SIGTERM);
-        for (const auto& [p, info] : running) waitpid(p, &status, 0);
+    const auto ended = running.wait_for(std::chrono::milliseconds(100));
+    if (!ended) {
+      if (ensemble::StopOnSignal::stop() != 0) {
+        running.stop_all();
         std::fprintf(stderr, "crackle accuracy: interrupted; run the same command again to resume.\n");
         return 130;
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
       continue;
     }
-    if (pid < 0) throw std::runtime_error(fmt::format("waitpid: {}", std::strerror(errno)));
-    const auto it = running.find(pid);
-    if (it == running.end()) continue;
-    const auto& j = todo[it->second.first];
-    const double wall = std::chrono::duration<double>(Clock::now() - it->second.second).count();
-    running.erase(it);
-    const int code = wait_exit_code(status);
+    const auto& j = todo[ended->job];
+    const double wall = ended->wall_s;
+    const rusage& ru = ended->usage;
+    const int code = ended->code;
     ++finished;
     fs::path log = root / j.rel;
     log += ".log";
@@ -389,7 +358,7 @@ int cmd_accuracy(const AccuracyOptions& opt) {
     int status = 0;
     while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
     }
-    const int code = wait_exit_code(status);
+    const int code = ensemble::exit_code(status);
     if (code != 0 || !fs::exists(root / "accuracy.png")) {
       std::fprintf(stderr, "crackle accuracy: the figure script failed (exit %d):\n%s\n", code, slurp(log).c_str());
       rc = 1;

@@ -33,6 +33,7 @@
 #include <mpi.h>
 
 #include "app/commands.hpp"
+#include "ensemble/process_pool.hpp"
 #include "io/checkpoint.hpp"
 #include "io/output_dir.hpp"
 #include "scene/scene.hpp"
@@ -254,8 +255,6 @@ Plan make_plan(const SweepOptions& opt, unsigned jobs) {
   return plan;
 }
 
-std::atomic<int> g_signal{0};
-extern "C" void on_signal(int sig) { g_signal.store(sig); }
 
 std::string fmt_duration(double s) {
   if (!(s >= 0.0) || s > 1e8) return "?";
@@ -293,36 +292,19 @@ nlohmann::json sweep_json(const SweepOptions& opt, const Plan& plan, const std::
   return j;
 }
 
-bool complete(const fs::path& dir) { return fs::exists(dir / "summary.json"); }
-
+/// Starts the child run of `run_dir`: an interrupted run with a checkpoint continues from it (its
+/// scene and overrides are the ones it was started with, which crackle run checks against the
+/// checkpoint).
 pid_t launch(const std::string& scene_abs, const fs::path& run_dir, const std::vector<std::string>& overrides,
              const fs::path& log) {
   std::vector<std::string> args{"crackle", "run", scene_abs, "-o", run_dir.string(), "--quiet"};
-  // An interrupted run with a checkpoint continues from it (its scene and overrides are the
-  // ones it was started with, which crackle run checks against the checkpoint).
-  const fs::path partial = fs::path(run_dir.string() + ".partial");
-  if (fs::exists(partial / io::kCheckpointFile)) {
-    args.emplace_back("--resume");
-    args.push_back(partial.string());
-  }
+  const auto resume = ensemble::resume_args(run_dir);
+  args.insert(args.end(), resume.begin(), resume.end());
   if (!overrides.empty()) {
     args.emplace_back("--set");
     args.insert(args.end(), overrides.begin(), overrides.end());
   }
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  const std::string log_s = log.string();
-  posix_spawn_file_actions_addopen(&fa, 1, log_s.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, "/proc/self/exe", &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) throw std::runtime_error(fmt::format("cannot start a child run: {}", std::strerror(rc)));
-  return pid;
+  return ensemble::spawn("/proc/self/exe", args, log);
 }
 
 /// Hands out the runs of a sweep. Without MPI: in plan order, in this process. Under mpirun
@@ -525,7 +507,7 @@ int cmd_sweep(const SweepOptions& opt_in) {
 
   const fs::path root(opt.out);
   for (auto& r : plan.runs)
-    if (complete(root / r.rel)) r.status = PlannedRun::Status::complete;
+    if (ensemble::run_complete(root / r.rel)) r.status = PlannedRun::Status::complete;
   const auto n_total = plan.runs.size();
   const auto n_skip = static_cast<std::size_t>(std::count_if(
       plan.runs.begin(), plan.runs.end(), [](const PlannedRun& r) { return r.status == PlannedRun::Status::complete; }));
@@ -586,16 +568,13 @@ int cmd_sweep(const SweepOptions& opt_in) {
     return 0;
   }
 
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
+  const ensemble::StopOnSignal signals;  // SIGINT/SIGTERM: stop the children, leave a resumable sweep
+  auto stopped = [] { return ensemble::StopOnSignal::stop() != 0; };
 
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   const bool tty = isatty(fileno(stderr)) != 0;
-  std::map<pid_t, std::pair<std::size_t, Clock::time_point>> running;
+  ensemble::ProcessPool running(jobs);
   std::size_t next = 0, finished = 0, failed = 0;
   bool more = true;               // runs left to claim
   std::vector<std::size_t> mine;  // the runs this process ran
@@ -614,14 +593,14 @@ int cmd_sweep(const SweepOptions& opt_in) {
     const std::string eta = finished > 0 ? fmt_duration(static_cast<double>(left) / rate) : std::string("?");
     std::fprintf(stderr, "%scrackle sweep: %zu/%zu runs (%zu skipped, %zu failed, %zu running) | %.2f runs/min | "
                  "%s elapsed, ~%s left%s",
-                 tty ? "\r\033[K" : "", done, n_total, n_skip, failed, running.size(), 60.0 * rate,
+                 tty ? "\r\033[K" : "", done, n_total, n_skip, failed, running.running(), 60.0 * rate,
                  fmt_duration(el).c_str(), eta.c_str(), tty ? "" : "\n");
     std::fflush(stderr);
     printed = true;
   };
 
   while (true) {
-    while (g_signal.load() == 0 && running.size() < jobs && more) {
+    while (!stopped() && !running.full() && more) {
       const auto k = dist.claim(plan.runs, next);
       if (!k) {
         more = false;
@@ -632,40 +611,28 @@ int cmd_sweep(const SweepOptions& opt_in) {
       fs::create_directories(dir.parent_path());
       fs::path log = dir;
       log += ".log";
-      const pid_t pid = launch(scene_abs, dir, r.overrides, log);
-      running[pid] = {*k, Clock::now()};
+      running.start(*k, launch(scene_abs, dir, r.overrides, log));
       mine.push_back(*k);
       progress(false);
     }
-    dist.serve(plan.runs, next, g_signal.load() != 0);
+    dist.serve(plan.runs, next, stopped());
     if (running.empty()) break;
-    int status = 0;
-    const pid_t pid = waitpid(-1, &status, WNOHANG);
-    if (pid == 0 || (pid < 0 && errno == EINTR)) {
-      if (g_signal.load() != 0) {
-        for (const auto& [p, info] : running) kill(p, SIGTERM);
-        for (const auto& [p, info] : running) {
-          waitpid(p, &status, 0);
-          plan.runs[info.first].status = PlannedRun::Status::interrupted;
-        }
-        running.clear();
+    const auto ended = running.wait_for(std::chrono::milliseconds(dist.mpi() ? 20 : 100));
+    if (!ended) {
+      if (stopped()) {
+        for (const auto k : running.stop_all()) plan.runs[k].status = PlannedRun::Status::interrupted;
         break;
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(dist.mpi() ? 20 : 100));
       progress(false);
       continue;
     }
-    if (pid < 0) throw std::runtime_error(fmt::format("waitpid: {}", std::strerror(errno)));
-    const auto it = running.find(pid);
-    if (it == running.end()) continue;
-    auto& r = plan.runs[it->second.first];
-    r.wall_s = std::chrono::duration<double>(Clock::now() - it->second.second).count();
-    running.erase(it);
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+    auto& r = plan.runs[ended->job];
+    r.wall_s = ended->wall_s;
+    r.exit_code = ended->code;
     const fs::path dir = root / r.rel;
     fs::path log = dir;
     log += ".log";
-    if (r.exit_code == 0 && complete(dir)) {
+    if (r.exit_code == 0 && ensemble::run_complete(dir)) {
       r.status = PlannedRun::Status::done;
       std::error_code ec;
       if (fs::exists(log, ec) && fs::file_size(log, ec) == 0) fs::remove(log, ec);
@@ -715,7 +682,7 @@ int cmd_sweep(const SweepOptions& opt_in) {
   std::vector<std::string> failed_runs;
   for (const auto& r : plan.runs)
     if (r.status == PlannedRun::Status::failed) failed_runs.push_back(r.rel);
-  if (g_signal.load() != 0) {
+  if (stopped()) {
     std::fprintf(stderr, "crackle sweep: interrupted; %zu/%zu runs complete. Run the same command again to resume.\n",
                  n_skip + finished - failed, n_total);
     return dist.exit_code(130);

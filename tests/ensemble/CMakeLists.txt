@@ -1,0 +1,1 @@
+crackle_test(test_process_pool LABEL unit SOURCES test_process_pool.cpp LIBS crackle_ensemble)
