@@ -5,6 +5,8 @@
 // again skips every run.
 #include <gtest/gtest.h>
 
+#include "test_files.hpp"
+
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -18,12 +20,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using crackle::test::slurp;
 
 // Open MPI refuses to run as root (CI containers) without these; passive OpenMP waiting keeps
 // oversubscribed ranks from spinning (see test_resume.cpp).

@@ -8,6 +8,8 @@
 // are refused with a message and exit code 2.
 #include <gtest/gtest.h>
 
+#include "test_files.hpp"
+
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -23,19 +25,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("crackle_resume_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+fs::path temp_dir(const std::string& name) { return crackle::test::fresh_dir("crackle_resume_", name); }
+using crackle::test::slurp;
 
 nlohmann::json checkpoint_header(const fs::path& partial) {
   std::ifstream in(partial / "checkpoint.bin", std::ios::binary);

@@ -2,6 +2,8 @@
 // stopped on SIGTERM; a run folder's completeness and its resume arguments.
 #include <gtest/gtest.h>
 
+#include "test_files.hpp"
+
 #include <signal.h>
 #include <unistd.h>
 
@@ -17,18 +19,9 @@ namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
 namespace {
-fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("crackle_pool_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+
+fs::path temp_dir(const std::string& name) { return crackle::test::fresh_dir("crackle_pool_", name); }
+using crackle::test::slurp;
 }  // namespace
 
 TEST(ProcessPool, RunsChildrenWithTheirLogsAndExitCodes) {
