@@ -30,7 +30,8 @@ int exit_code(int status);
 /// summary.json, only when the run has finished.
 bool run_complete(const std::filesystem::path& dir);
 /// The arguments that continue an interrupted run of `dir` from its checkpoint
-/// ("--resume DIR.partial"), or none when it has no checkpoint (it starts again).
+/// ("--resume DIR.partial"), or none when it has no checkpoint or one written by another build
+/// (it starts again).
 std::vector<std::string> resume_args(const std::filesystem::path& dir);
 
 /// SIGINT and SIGTERM, while an instance lives, only set a flag (stop()): the pool's owner stops

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "ensemble/process_pool.hpp"
+#include "io/checkpoint.hpp"
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
@@ -64,7 +65,10 @@ TEST(ProcessPool, CompleteRunsAndResumeArguments) {
   EXPECT_FALSE(crackle::ensemble::run_complete(run));
   EXPECT_TRUE(crackle::ensemble::resume_args(run).empty()) << "no checkpoint: the run starts again";
   fs::create_directories(run.string() + ".partial");
-  std::ofstream(run.string() + ".partial/checkpoint.bin") << "x";
+  std::ofstream(run.string() + ".partial/checkpoint.bin") << "crackle checkpoint 1\n{\"build\":\"another build\"}\n";
+  EXPECT_TRUE(crackle::ensemble::resume_args(run).empty()) << "another build's checkpoint: the run starts again";
+  std::ofstream(run.string() + ".partial/checkpoint.bin")
+      << "crackle checkpoint 1\n{\"build\":\"" << crackle::io::build_id() << "\",\"scene\":\"x\"}\n";
   EXPECT_EQ(crackle::ensemble::resume_args(run), (std::vector<std::string>{"--resume", run.string() + ".partial"}));
   fs::create_directories(run);
   std::ofstream(run / "summary.json") << "{}";
