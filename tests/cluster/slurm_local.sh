@@ -4,7 +4,8 @@
 #   bash tests/cluster/slurm_local.sh CRACKLE_EXE SOURCE_DIR WORK_DIR
 # Exit 0: the array ran and its runs equal `crackle sweep -j 1`'s byte for byte; 77 (ctest: skip)
 # when SLURM is not installed or does not start within 60 s (unless CRACKLE_REQUIRE_SLURM=1, then
-# 1); 1 on a wrong result. Needs root (the daemons run as root here: SlurmUser=root).
+# 1); 1 on a wrong result. The daemons run as the user who runs the test (SlurmUser and
+# SlurmdUser), root or not.
 set -uo pipefail
 C=$1; SRC=$2; W=$3
 skip() {
@@ -13,7 +14,7 @@ skip() {
   exit 77
 }
 for b in slurmctld slurmd munged sbatch squeue sinfo; do command -v $b >/dev/null || skip "$b is not installed (slurmctld slurmd slurm-client munge)"; done
-[ "$(id -u)" = 0 ] || skip "needs root to start the daemons"
+me=$(id -un)
 rm -rf "$W" && mkdir -p "$W"/{etc,spool/ctld,spool/d,run,log}
 host=$(hostname -s)
 cpus=$(nproc)
@@ -23,8 +24,8 @@ ClusterName=crackletest
 SlurmctldHost=$host(127.0.0.1)
 SlurmctldPort=16817
 SlurmdPort=16818
-SlurmUser=root
-SlurmdUser=root
+SlurmUser=$me
+SlurmdUser=$me
 AuthType=auth/munge
 CredType=cred/munge
 MpiDefault=none
