@@ -4,18 +4,12 @@
 // summary.json) is skipped, so an interrupted study resumes. The statistics are in
 // accuracy_study.cpp; this file launches the runs, reads them back and writes DIR/accuracy.csv,
 // DIR/accuracy.json, DIR/accuracy.md and (src/figures/accuracy.py) DIR/accuracy.png and .pdf.
-#include <fcntl.h>
 #include <fmt/format.h>
-#include <signal.h>
-#include <spawn.h>
 #include <sys/resource.h>
 #include <sys/utsname.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
-#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -24,7 +18,6 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
@@ -36,8 +29,6 @@
 #include "io/output_dir.hpp"
 #include "physics/integrator.hpp"
 #include "scene/scene.hpp"
-
-extern char** environ;
 
 namespace crackle::app {
 namespace {
@@ -59,7 +50,6 @@ struct AccuracyOptions {
   bool quiet = false;
 };
 
-
 std::string slurp(const fs::path& p) {
   std::ifstream in(p);
   std::stringstream ss;
@@ -72,8 +62,6 @@ std::string trim(std::string s) {
   const auto b = s.find_first_not_of(" \t");
   return b == std::string::npos ? std::string() : s.substr(b);
 }
-
-using ensemble::spawn;
 
 /// Where src/figures/accuracy.py is: $CRACKLE_SOURCE_DIR/src/figures, the source tree this file
 /// was compiled from, then relative to the executable (build/<dir>/src/app/crackle or
@@ -217,15 +205,10 @@ int cmd_accuracy(const AccuracyOptions& opt) {
       const auto& j = todo[next];
       const fs::path dir = root / j.rel;
       fs::create_directories(dir.parent_path());
-      std::vector<std::string> args{"crackle", "run", fs::absolute(base_toml).string(), "-o", dir.string(), "--quiet"};
-      const auto resume = ensemble::resume_args(dir);
-      args.insert(args.end(), resume.begin(), resume.end());
-      args.emplace_back("--set");
-      const auto ov = acc::run_overrides(plan.settings[j.setting], plan.seeds[j.seed], threads);
-      args.insert(args.end(), ov.begin(), ov.end());
       fs::path log = dir;
       log += ".log";
-      running.start(next, spawn("/proc/self/exe", args, log));
+      running.start(next, ensemble::launch_run(fs::absolute(base_toml).string(), dir,
+                                               acc::run_overrides(plan.settings[j.setting], plan.seeds[j.seed], threads), log));
       ++next;
     }
     if (running.empty()) break;
@@ -353,12 +336,8 @@ int cmd_accuracy(const AccuracyOptions& opt) {
       python = (e && *e) ? e : "/usr/bin/python3";
     }
     const fs::path log = root / "accuracy_figure.log";
-    const pid_t pid = spawn(python, {python, script.string(), (root / "accuracy.csv").string(), (root / "accuracy").string()},
-                            log);
-    int status = 0;
-    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-    }
-    const int code = ensemble::exit_code(status);
+    const int code = ensemble::wait_exit(ensemble::spawn(
+        python, {python, script.string(), (root / "accuracy.csv").string(), (root / "accuracy").string()}, log));
     if (code != 0 || !fs::exists(root / "accuracy.png")) {
       std::fprintf(stderr, "crackle accuracy: the figure script failed (exit %d):\n%s\n", code, slurp(log).c_str());
       rc = 1;

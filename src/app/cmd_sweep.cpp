@@ -6,19 +6,12 @@
 // (holds summary.json: `crackle run` renames DIR.partial only when it finished) is skipped, so an
 // interrupted sweep resumes where it stopped. DIR/sweep.json lists every run with its overrides
 // and status. See docs/analysis.md.
-#include <fcntl.h>
 #include <fmt/format.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cstring>
-#include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -37,8 +30,6 @@
 #include "io/checkpoint.hpp"
 #include "io/output_dir.hpp"
 #include "scene/scene.hpp"
-
-extern char** environ;
 
 namespace crackle::app {
 namespace {
@@ -255,7 +246,6 @@ Plan make_plan(const SweepOptions& opt, unsigned jobs) {
   return plan;
 }
 
-
 std::string fmt_duration(double s) {
   if (!(s >= 0.0) || s > 1e8) return "?";
   const auto t = static_cast<long>(s + 0.5);
@@ -292,20 +282,6 @@ nlohmann::json sweep_json(const SweepOptions& opt, const Plan& plan, const std::
   return j;
 }
 
-/// Starts the child run of `run_dir`: an interrupted run with a checkpoint continues from it (its
-/// scene and overrides are the ones it was started with, which crackle run checks against the
-/// checkpoint).
-pid_t launch(const std::string& scene_abs, const fs::path& run_dir, const std::vector<std::string>& overrides,
-             const fs::path& log) {
-  std::vector<std::string> args{"crackle", "run", scene_abs, "-o", run_dir.string(), "--quiet"};
-  const auto resume = ensemble::resume_args(run_dir);
-  args.insert(args.end(), resume.begin(), resume.end());
-  if (!overrides.empty()) {
-    args.emplace_back("--set");
-    args.insert(args.end(), overrides.begin(), overrides.end());
-  }
-  return ensemble::spawn("/proc/self/exe", args, log);
-}
 
 /// Hands out the runs of a sweep. Without MPI: in plan order, in this process. Under mpirun
 /// (Open MPI; found by OMPI_COMM_WORLD_SIZE, or PMIX_RANK / PMI_RANK of another launcher), rank 0
@@ -611,7 +587,7 @@ int cmd_sweep(const SweepOptions& opt_in) {
       fs::create_directories(dir.parent_path());
       fs::path log = dir;
       log += ".log";
-      running.start(*k, launch(scene_abs, dir, r.overrides, log));
+      running.start(*k, ensemble::launch_run(scene_abs, dir, r.overrides, log));
       mine.push_back(*k);
       progress(false);
     }

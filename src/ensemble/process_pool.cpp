@@ -46,6 +46,25 @@ int exit_code(int status) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
 }
 
+int wait_exit(pid_t pid) {
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  return exit_code(status);
+}
+
+pid_t launch_run(const std::string& scene, const fs::path& dir, const std::vector<std::string>& overrides,
+                 const fs::path& log) {
+  std::vector<std::string> args{"crackle", "run", scene, "-o", dir.string(), "--quiet"};
+  const auto resume = resume_args(dir);
+  args.insert(args.end(), resume.begin(), resume.end());
+  if (!overrides.empty()) {
+    args.emplace_back("--set");
+    args.insert(args.end(), overrides.begin(), overrides.end());
+  }
+  return spawn("/proc/self/exe", args, log);
+}
+
 bool run_complete(const fs::path& dir) { return fs::exists(dir / "summary.json"); }
 
 std::vector<std::string> resume_args(const fs::path& dir) {
@@ -105,9 +124,7 @@ std::vector<std::size_t> ProcessPool::stop_all() {
   std::vector<std::size_t> jobs;
   for (const auto& [pid, info] : running_) kill(pid, SIGTERM);
   for (const auto& [pid, info] : running_) {
-    int status = 0;
-    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-    }
+    wait_exit(pid);
     jobs.push_back(info.first);
   }
   running_.clear();

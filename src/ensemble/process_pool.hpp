@@ -25,6 +25,8 @@ pid_t spawn(const std::string& exe, std::vector<std::string> args, const std::fi
 
 /// A child's exit code from its wait status: the code, or 128 + the signal that ended it.
 int exit_code(int status);
+/// Waits for child `pid` to end (through EINTR) and returns its exit_code.
+int wait_exit(pid_t pid);
 
 /// True when a run folder is complete: `crackle run` renames DIR.partial to DIR, with its
 /// summary.json, only when the run has finished.
@@ -33,6 +35,13 @@ bool run_complete(const std::filesystem::path& dir);
 /// ("--resume DIR.partial"), or none when it has no checkpoint or one written by another build
 /// (it starts again).
 std::vector<std::string> resume_args(const std::filesystem::path& dir);
+
+/// Starts the `crackle run` of one ensemble run in `dir` (this executable, quiet, stdout and
+/// stderr to `log`): `crackle run SCENE -o DIR --quiet [--resume DIR.partial] --set OVERRIDES...`.
+/// An interrupted run with a checkpoint of this build continues from it (resume_args); its scene
+/// and overrides are the ones it was started with, which crackle run checks against the checkpoint.
+pid_t launch_run(const std::string& scene, const std::filesystem::path& dir, const std::vector<std::string>& overrides,
+                 const std::filesystem::path& log);
 
 /// SIGINT and SIGTERM, while an instance lives, only set a flag (stop()): the pool's owner stops
 /// its children and leaves a resumable ensemble. The previous handlers come back at the end.
