@@ -267,17 +267,13 @@ std::uint64_t env_u64(const char* name) {
 /// A hash of the final state (positions, velocities, broken beams) for summary.json: two runs
 /// that end in the same state have the same hash.
 std::string state_hash(const physics::World& w) {
-  std::uint64_t h = 1469598103934665603ULL;
-  auto mix = [&](const void* p, std::size_t n) {
-    const auto* c = static_cast<const unsigned char*>(p);
-    for (std::size_t k = 0; k < n; ++k) {
-      h ^= c[k];
-      h *= 1099511628211ULL;
-    }
+  auto bytes = [](const auto& v) {
+    return std::string_view(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(v[0]));
   };
-  mix(w.positions().data(), w.positions().size() * sizeof(double));
-  mix(w.velocities().data(), w.velocities().size() * sizeof(double));
-  for (const auto& e : w.events()) mix(&e.beam, sizeof e.beam);
+  std::uint64_t h = io::fnv1a(bytes(w.positions()));
+  h = io::fnv1a(bytes(w.velocities()), h);
+  for (const auto& e : w.events())
+    h = io::fnv1a(std::string_view(reinterpret_cast<const char*>(&e.beam), sizeof e.beam), h);
   return fmt::format("{:016x}", h);
 }
 

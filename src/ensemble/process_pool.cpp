@@ -10,7 +10,6 @@
 #include <cerrno>
 #include <csignal>
 #include <cstring>
-#include <fstream>
 #include <stdexcept>
 #include <thread>
 
@@ -69,15 +68,14 @@ bool run_complete(const fs::path& dir) { return fs::exists(dir / "summary.json")
 
 std::vector<std::string> resume_args(const fs::path& dir) {
   const fs::path partial = fs::path(dir.string() + ".partial");
-  if (!fs::exists(partial / io::kCheckpointFile)) return {};
-  // A checkpoint of another build cannot be resumed by this one: the run starts again (an
-  // ensemble goes on after an upgrade instead of failing each interrupted run).
-  std::ifstream in(partial / io::kCheckpointFile, std::ios::binary);
-  std::string magic, head;
-  std::getline(in, magic);
-  std::getline(in, head);
-  const std::string key = "\"build\":\"" + io::build_id() + "\"";
-  if (head.find(key) == std::string::npos) return {};
+  // A checkpoint of another build (or a damaged one) cannot be resumed by this one: the run
+  // starts again (an ensemble goes on after an upgrade instead of failing each interrupted run).
+  try {
+    const auto header = io::read_checkpoint_header(partial);
+    if (!header || header->build != io::build_id()) return {};
+  } catch (const io::CheckpointError&) {
+    return {};
+  }
   return {"--resume", partial.string()};
 }
 

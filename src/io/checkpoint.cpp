@@ -18,12 +18,39 @@ namespace {
 
 constexpr const char* kMagic = "crackle checkpoint 1";
 
-std::uint64_t fnv1a(std::string_view s) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (const unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ULL;
+/// The two text lines of a checkpoint: the header, and the payload's size and checksum.
+struct Head {
+  CheckpointHeader header;
+  std::uint64_t payload_bytes = 0;
+  std::string payload_fnv1a;
+};
+
+Head read_head(const fs::path& path, std::istream& in) {
+  std::string magic, line;
+  std::getline(in, magic);
+  if (magic != kMagic)
+    throw CheckpointError(fmt::format("{}: not a crackle checkpoint (expected a first line '{}')", path.string(), kMagic));
+  std::getline(in, line);
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(line);
+  } catch (const std::exception&) {
+    throw CheckpointError(fmt::format("{}: the header line is not JSON: the file is corrupt", path.string()));
   }
+  Head h;
+  try {
+    h.header.build = j.at("build").get<std::string>();
+    h.header.scene = j.at("scene").get<std::string>();
+    h.header.step = j.at("step").get<std::uint64_t>();
+    h.header.t = j.at("t").get<double>();
+    h.header.broken = j.at("broken").get<std::uint64_t>();
+    h.header.number = j.at("number").get<std::uint64_t>();
+    h.header.work_units = j.at("work_units").get<std::uint64_t>();
+  } catch (const std::exception& e) {
+    throw CheckpointError(fmt::format("{}: header without a key it needs ({}): the file is corrupt", path.string(), e.what()));
+  }
+  h.payload_bytes = j.value("payload_bytes", std::uint64_t{0});
+  h.payload_fnv1a = j.value("payload_fnv1a", std::string{});
   return h;
 }
 
@@ -40,6 +67,14 @@ void write_all(int fd, const char* p, std::size_t n, const fs::path& path) {
 }
 
 }  // namespace
+
+std::uint64_t fnv1a(std::string_view bytes, std::uint64_t h) {
+  for (const unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
 
 const std::string& build_id() {
   static const std::string id = CRACKLE_BUILD_ID;
@@ -92,6 +127,13 @@ void write_checkpoint(const fs::path& dir, const CheckpointHeader& h, const std:
   }
 }
 
+std::optional<CheckpointHeader> read_checkpoint_header(const fs::path& dir) {
+  const fs::path path = dir / kCheckpointFile;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  return read_head(path, in).header;
+}
+
 Checkpoint read_checkpoint(const fs::path& dir, const std::string& fingerprint) {
   const fs::path path = dir / kCheckpointFile;
   std::ifstream in(path, std::ios::binary);
@@ -99,29 +141,9 @@ Checkpoint read_checkpoint(const fs::path& dir, const std::string& fingerprint) 
     throw CheckpointError(fmt::format("{}: no checkpoint to resume from (the run wrote none before it stopped; "
                                       "output.checkpoint_wall and output.checkpoint_every set how often it writes one)",
                                       path.string()));
-  std::string magic, head;
-  std::getline(in, magic);
-  if (magic != kMagic)
-    throw CheckpointError(fmt::format("{}: not a crackle checkpoint (expected a first line '{}')", path.string(), kMagic));
-  std::getline(in, head);
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(head);
-  } catch (const std::exception&) {
-    throw CheckpointError(fmt::format("{}: the header line is not JSON: the file is corrupt", path.string()));
-  }
   Checkpoint c;
-  try {
-    c.header.build = j.at("build").get<std::string>();
-    c.header.scene = j.at("scene").get<std::string>();
-    c.header.step = j.at("step").get<std::uint64_t>();
-    c.header.t = j.at("t").get<double>();
-    c.header.broken = j.at("broken").get<std::uint64_t>();
-    c.header.number = j.at("number").get<std::uint64_t>();
-    c.header.work_units = j.at("work_units").get<std::uint64_t>();
-  } catch (const std::exception& e) {
-    throw CheckpointError(fmt::format("{}: header without a key it needs ({}): the file is corrupt", path.string(), e.what()));
-  }
+  const Head head = read_head(path, in);
+  c.header = head.header;
   if (c.header.build != build_id())
     throw CheckpointError(fmt::format("{}: written by another build ('{}'); this is '{}'. A checkpoint resumes only "
                                       "with the build that wrote it: rerun the run from the start, or resume it "
@@ -135,10 +157,9 @@ Checkpoint read_checkpoint(const fs::path& dir, const std::string& fingerprint) 
   std::stringstream ss;
   ss << in.rdbuf();
   c.payload = ss.str();
-  const auto bytes = j.value("payload_bytes", std::uint64_t{0});
-  if (c.payload.size() != bytes || fmt::format("{:016x}", fnv1a(c.payload)) != j.value("payload_fnv1a", std::string{}))
+  if (c.payload.size() != head.payload_bytes || fmt::format("{:016x}", fnv1a(c.payload)) != head.payload_fnv1a)
     throw CheckpointError(fmt::format("{}: the state is truncated or corrupt ({} bytes of {}, or a wrong checksum)",
-                                      path.string(), c.payload.size(), bytes));
+                                      path.string(), c.payload.size(), head.payload_bytes));
   return c;
 }
 

@@ -9,8 +9,10 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 #include "scene/scene.hpp"
 
@@ -20,6 +22,10 @@ class CheckpointError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// FNV-1a (64 bit) of `bytes`, continuing from `h`: several buffers chained hash as one.
+inline constexpr std::uint64_t kFnv1aOffset = 1469598103934665603ULL;
+std::uint64_t fnv1a(std::string_view bytes, std::uint64_t h = kFnv1aOffset);
 
 /// This build: version, git commit of the sources (+dirty) and compiler. A checkpoint is read
 /// only by the build that wrote it (the payload is this build's memory layout and arithmetic).
@@ -50,6 +56,10 @@ struct Checkpoint {
   CheckpointHeader header;
   std::string payload;
 };
+
+/// The header of dir/checkpoint.bin, without checking build or scene; none when there is no such
+/// file. CheckpointError when it is not a crackle checkpoint or its header is corrupt.
+std::optional<CheckpointHeader> read_checkpoint_header(const std::filesystem::path& dir);
 
 /// Reads dir/checkpoint.bin and checks it against this build and the scene's fingerprint.
 /// CheckpointError with a message naming the file and what differs: missing, not a checkpoint,

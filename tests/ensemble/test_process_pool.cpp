@@ -65,10 +65,12 @@ TEST(ProcessPool, CompleteRunsAndResumeArguments) {
   EXPECT_FALSE(crackle::ensemble::run_complete(run));
   EXPECT_TRUE(crackle::ensemble::resume_args(run).empty()) << "no checkpoint: the run starts again";
   fs::create_directories(run.string() + ".partial");
-  std::ofstream(run.string() + ".partial/checkpoint.bin") << "crackle checkpoint 1\n{\"build\":\"another build\"}\n";
+  const fs::path partial = run.string() + ".partial";
+  crackle::io::write_checkpoint(partial, {"another build", "x", 0, 0.0, 0, 1, 0}, "state");
   EXPECT_TRUE(crackle::ensemble::resume_args(run).empty()) << "another build's checkpoint: the run starts again";
-  std::ofstream(run.string() + ".partial/checkpoint.bin")
-      << "crackle checkpoint 1\n{\"build\":\"" << crackle::io::build_id() << "\",\"scene\":\"x\"}\n";
+  std::ofstream(partial / "checkpoint.bin") << "crackle checkpoint 1\n{\"build\":";
+  EXPECT_TRUE(crackle::ensemble::resume_args(run).empty()) << "a damaged header: the run starts again";
+  crackle::io::write_checkpoint(partial, {crackle::io::build_id(), "x", 0, 0.0, 0, 1, 0}, "state");
   EXPECT_EQ(crackle::ensemble::resume_args(run), (std::vector<std::string>{"--resume", run.string() + ".partial"}));
   fs::create_directories(run);
   std::ofstream(run / "summary.json") << "{}";
