@@ -285,10 +285,10 @@ struct RunOptions {
 const RegisterCommand reg_run{{"run", "simulate the fracture; write statistics, VTU, frames and a movie", 20,
                                [](CLI::App& sub) {
                                  auto opt = std::make_shared<RunOptions>();
-                                 sub.add_option("scene", opt->common.scene, "scene file (TOML), see docs/scenes.md; with --resume, the run's own scene.toml by default");
-                                 sub.add_option("-o,--out", opt->common.out, "output folder")->capture_default_str();
-                                 sub.add_option("--set", opt->common.set, "override scene keys: --set section.key=value ...")->take_all();
-                                 sub.add_flag("-q,--quiet", opt->common.quiet, "no progress output");
+                                 add_scene_options(sub, opt->common);
+                                 sub.get_option("scene")
+                                     ->required(false)
+                                     ->description("scene file (TOML), see docs/scenes.md; with --resume, the run's own scene.toml by default");
                                  sub.add_option("--resume", opt->resume,
                                                 "continue the interrupted run in DIR.partial (or DIR) from its newest checkpoint, "
                                                 "bit for bit; only run.threads, run.progress_every and output.checkpoint_* may be --set");
@@ -453,10 +453,11 @@ int cmd_run(const CommonOptions& opt_in, const std::string& resume) {
     const auto t0 = Clock::now();
     rs.logs = logs.cursor();
     rs.frames = frames ? frames->frames() : 0;
-    rs.wall_before += progress.elapsed();  // as the resumed run will count it
     ++rs.checkpoints;
+    const double wall_before = rs.wall_before;
+    rs.wall_before += progress.elapsed();  // as the resumed run will count it
     const std::string payload = save_state();
-    rs.wall_before -= progress.elapsed();
+    rs.wall_before = wall_before;
     io::CheckpointHeader h{io::build_id(), io::scene_fingerprint(def), world.step_count(), world.time(),
                            world.broken_count(), rs.checkpoints, rs.calls};
     const bool kill = kill_in_checkpoint != 0 && rs.checkpoints == kill_in_checkpoint;
