@@ -506,35 +506,41 @@ int cmd_sweep(const SweepOptions& opt_in) {
     if (dist.mpi()) j["mpi_ranks"] = dist.size();
     return j;
   };
-  if (!dist.root()) {
-    if (!dist.agree(false)) return 2;  // rank 0 found the sweep.json of another sweep
-  } else {
-   try {
-  fs::create_directories(root);
-  if (task_mode && !fs::exists(sj))
-    throw SceneError(fmt::format("{}: no sweep manifest: an array task runs a sweep that crackle sweep --slurm wrote", sj.string()));
-  if (fs::exists(sj) && !opt.force) {
-    std::ifstream in(sj);
-    nlohmann::json old;
-    try {
-      in >> old;
-    } catch (const std::exception&) {
-      old = nlohmann::json::object();
+  // The manifest: an existing one must be of this sweep; a new one is written (array tasks only
+  // read it: they write slurm/task-K.json).
+  auto check_manifest = [&] {
+    fs::create_directories(root);
+    if (task_mode && !fs::exists(sj))
+      throw SceneError(fmt::format("{}: no sweep manifest: an array task runs a sweep that crackle sweep --slurm wrote", sj.string()));
+    if (fs::exists(sj) && !opt.force) {
+      std::ifstream in(sj);
+      nlohmann::json old;
+      try {
+        in >> old;
+      } catch (const std::exception&) {
+        old = nlohmann::json::object();
+      }
+      const nlohmann::json now = sweep_json(opt, plan, scene_abs, jobs);
+      if (old.value("scene", std::string()) != now["scene"].get<std::string>() || old.value("fixed", nlohmann::json()) != now["fixed"] ||
+          old.value("structure", std::string()) != now["structure"].get<std::string>())
+        throw SceneError(fmt::format(
+            "{}: holds a sweep of another scene, fixed --set values or structure mode; resuming would mix "
+            "ensembles (use another -o, or --force)",
+            sj.string()));
     }
-    const nlohmann::json now = sweep_json(opt, plan, scene_abs, jobs);
-    if (old.value("scene", std::string()) != now["scene"].get<std::string>() || old.value("fixed", nlohmann::json()) != now["fixed"] ||
-        old.value("structure", std::string()) != now["structure"].get<std::string>())
-      throw SceneError(fmt::format(
-          "{}: holds a sweep of another scene, fixed --set values or structure mode; resuming would mix "
-          "ensembles (use another -o, or --force)",
-          sj.string()));
-  }
-  if (!task_mode) io::write_text_atomic(sj, sweep_doc().dump(2) + "\n");  // tasks write slurm/task-K.json
-   } catch (...) {
-    dist.agree(false);
-    throw;
-   }
+    if (!task_mode) io::write_text_atomic(sj, sweep_doc().dump(2) + "\n");
+  };
+  // Rank 0 checks it; the other ranks start only on its word.
+  if (dist.root()) {
+    try {
+      check_manifest();
+    } catch (...) {
+      dist.agree(false);
+      throw;
+    }
     dist.agree(true);
+  } else if (!dist.agree(false)) {
+    return 2;  // rank 0 found the sweep.json of another sweep
   }
   if (opt.slurm) {
     const std::size_t pending = n_total - n_skip;

@@ -438,11 +438,14 @@ void World::rebuild_beam_slots() {
   layout_sums();
 }
 
+void World::layout_pairs() {
+  pair_push_.layout(n_, pairs_.size(), [&](std::size_t s) { return std::pair{pairs_[s].i, pairs_[s].j}; });
+}
+
 void World::relayout() {
   // Derived arrays, rebuilt as the run builds them: the contact pairs' force-sum layout (as
   // rebuild_neighbors), then the beam slots, whose rebuild lays out the sums of both.
-  if (def_.effects.contacts || def_.effects.bonded_contacts)
-    pair_push_.layout(n_, pairs_.size(), [&](std::size_t s) { return std::pair{pairs_[s].i, pairs_[s].j}; });
+  if (def_.effects.contacts || def_.effects.bonded_contacts) layout_pairs();
   rebuild_beam_slots();
 }
 
@@ -619,7 +622,7 @@ void World::rebuild_neighbors() {
               [](const Pair& a, const Pair& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
     for (const auto& p : pairs_) stats_.neighbour_pairs += p.cert.i0 >= 0;
     sep_edge_.assign(pairs_.size(), -1);
-    pair_push_.layout(n_, pairs_.size(), [&](std::size_t s) { return std::pair{pairs_[s].i, pairs_[s].j}; });
+    layout_pairs();
     layout_sums();
   }
   stats_.pairs = pairs_.size();

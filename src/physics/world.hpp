@@ -232,6 +232,7 @@ class World {
 
   void rebuild_neighbors();
   void rebuild_beam_slots();
+  void layout_pairs();  // pair_push_ laid out over pairs_
   void relayout();  // after loading a checkpoint: the pair and beam layouts of the loaded lists
   void check_health();
   void update_tip();
