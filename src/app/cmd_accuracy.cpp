@@ -18,6 +18,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
@@ -25,6 +26,8 @@
 #include "analysis/events_io.hpp"
 #include "app/accuracy_study.hpp"
 #include "app/commands.hpp"
+#include "ensemble/distributor.hpp"
+#include "ensemble/executor.hpp"
 #include "ensemble/process_pool.hpp"
 #include "io/output_dir.hpp"
 #include "physics/integrator.hpp"
@@ -114,28 +117,35 @@ nlohmann::json machine_info() {
   return m;
 }
 
-std::string fmt_duration(double s) {
-  if (!(s >= 0.0) || s > 1e8) return "?";
-  const auto t = static_cast<long>(s + 0.5);
-  if (t >= 3600) return fmt::format("{}h{:02}m", t / 3600, (t % 3600) / 60);
-  if (t >= 60) return fmt::format("{}m{:02}s", t / 60, t % 60);
-  return fmt::format("{}s", t);
-}
-
 struct Job {
   std::size_t setting = 0, seed = 0;
   double cost = 0.0;  ///< relative estimate, to start the longest first
   std::string rel;
 };
 
+/// What this invocation of the study did (accuracy.json, invocations.json).
+struct Invocation {
+  std::string started, load_start;  ///< when, and the load average then
+  std::size_t n_started = 0, skipped = 0;
+  unsigned jobs = 0;
+  std::int64_t threads = 0;
+  double runs_wall = 0.0;
+  std::vector<std::string> failed;  ///< runs that ended without a complete folder
+  int mpi_ranks = 1;                ///< under mpirun: the ranks, and which one ran each run (by folder)
+  std::map<std::string, int> ran_on;
+};
+int report(const AccuracyOptions& opt, acc::Preset preset, const acc::Plan& plan, const scene::SceneDef& base,
+           const fs::path& root, const Invocation& inv);
+
 int cmd_accuracy(const AccuracyOptions& opt) {
-  using Clock = std::chrono::steady_clock;
-  const auto t_start = Clock::now();
   const std::string started = now_iso(), load_start = loadavg();
   const acc::Preset preset = acc::parse_preset(opt.preset);
+  // Under mpirun the runs spread over the ranks (ensemble::Distributor), and the ranks of a node
+  // share its cores: -j runs per rank (default: its share), threads per run the cores over all.
+  ensemble::Distributor dist;
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  const unsigned jobs = opt.jobs > 0 ? opt.jobs : cores;
-  const std::int64_t threads = std::max<std::int64_t>(1, static_cast<std::int64_t>(cores / jobs));
+  const unsigned jobs = opt.jobs > 0 ? opt.jobs : std::max(1u, cores / dist.local_size());
+  const std::int64_t threads = std::max<std::int64_t>(1, static_cast<std::int64_t>(cores / (jobs * dist.local_size())));
 
   // The base scene: the built-in small bar, or a given scene; --set on top of either.
   std::vector<std::string> base_ov;
@@ -179,7 +189,9 @@ int cmd_accuracy(const AccuracyOptions& opt) {
     }
   std::stable_sort(todo.begin(), todo.end(), [](const Job& x, const Job& y) { return x.cost > y.cost; });
   const std::size_t n_total = plan.settings.size() * plan.seeds.size();
-  if (!opt.quiet || opt.dry_run)
+  if (!dist.root()) {
+    if (opt.dry_run || !dist.agree(false)) return 0;
+  } else if (!opt.quiet || opt.dry_run)
     std::fprintf(stderr, "crackle accuracy: preset %s, %zu settings × %zu seeds = %zu runs (%zu complete, %zu to run), "
                  "%u at once, %lld thread(s) each\n",
                  acc::preset_name(preset), plan.settings.size(), plan.seeds.size(), n_total, skipped, todo.size(), jobs,
@@ -192,60 +204,62 @@ int cmd_accuracy(const AccuracyOptions& opt) {
     }
     return 0;
   }
-  fs::create_directories(root);
-  io::write_text_atomic(base_toml, base_text);
-
-  const ensemble::StopOnSignal signals;  // SIGINT/SIGTERM: stop the children, leave a resumable study
-  ensemble::ProcessPool running(jobs);
-  std::vector<std::string> failed;
-  std::size_t next = 0, finished = 0;
-  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t_start).count(); };
-  while (true) {
-    while (ensemble::StopOnSignal::stop() == 0 && !running.full() && next < todo.size()) {
-      const auto& j = todo[next];
-      const fs::path dir = root / j.rel;
-      fs::create_directories(dir.parent_path());
-      fs::path log = dir;
-      log += ".log";
-      running.start(next, ensemble::launch_run(fs::absolute(base_toml).string(), dir,
-                                               acc::run_overrides(plan.settings[j.setting], plan.seeds[j.seed], threads), log));
-      ++next;
+  if (dist.root()) {
+    try {
+      fs::create_directories(root);
+      io::write_text_atomic(base_toml, base_text);
+    } catch (...) {
+      dist.agree(false);
+      throw;
     }
-    if (running.empty()) break;
-    const auto ended = running.wait_for(std::chrono::milliseconds(100));
-    if (!ended) {
-      if (ensemble::StopOnSignal::stop() != 0) {
-        running.stop_all();
-        std::fprintf(stderr, "crackle accuracy: interrupted; run the same command again to resume.\n");
-        return 130;
-      }
-      continue;
-    }
-    const auto& j = todo[ended->job];
-    const double wall = ended->wall_s;
-    const rusage& ru = ended->usage;
-    const int code = ended->code;
-    ++finished;
-    fs::path log = root / j.rel;
-    log += ".log";
-    if (code == 0 && fs::exists(root / j.rel / "summary.json")) {
-      // The CPU time of the child (its own work, whatever else the machine runs), next to it.
-      const auto secs = [](const timeval& tv) { return static_cast<double>(tv.tv_sec) + 1e-6 * static_cast<double>(tv.tv_usec); };
-      const nlohmann::json cost{{"cpu_s", secs(ru.ru_utime) + secs(ru.ru_stime)}, {"user_s", secs(ru.ru_utime)},
-                                {"system_s", secs(ru.ru_stime)}, {"process_wall_s", wall}, {"max_rss_kib", ru.ru_maxrss}};
-      io::write_text_atomic(root / (j.rel + ".rusage.json"), cost.dump(2) + "\n");
-      std::error_code ec;
-      if (fs::exists(log, ec) && fs::file_size(log, ec) == 0) fs::remove(log, ec);
-    } else {
-      failed.push_back(j.rel);
-      std::fprintf(stderr, "crackle accuracy: run %s failed (exit %d); log: %s\n", j.rel.c_str(), code,
-                   log.string().c_str());
-    }
-    if (!opt.quiet)
-      std::fprintf(stderr, "crackle accuracy: %zu/%zu runs done (%s: %.0f s) | %s elapsed\n", skipped + finished,
-                   n_total, j.rel.c_str(), wall, fmt_duration(elapsed()).c_str());
+    dist.agree(true);  // the other ranks start their runs once base.toml is written
   }
-  const double runs_wall = elapsed();
+
+  std::vector<ensemble::Run> runs;
+  for (const auto& j : todo)
+    runs.push_back({j.rel, fs::absolute(base_toml).string(),
+                    acc::run_overrides(plan.settings[j.setting], plan.seeds[j.seed], threads), {}, 0});
+  ensemble::ExecuteOptions ex;
+  ex.jobs = jobs;
+  ex.quiet = opt.quiet;
+  ex.who = "crackle accuracy";
+  ex.on_complete = [&root](const ensemble::Run& r, const ensemble::ProcessPool::Ended& ended) {
+    // The CPU time of the child (its own work, whatever else the machine runs), next to it.
+    const auto secs = [](const timeval& tv) { return static_cast<double>(tv.tv_sec) + 1e-6 * static_cast<double>(tv.tv_usec); };
+    const rusage& ru = ended.usage;
+    const nlohmann::json cost{{"cpu_s", secs(ru.ru_utime) + secs(ru.ru_stime)}, {"user_s", secs(ru.ru_utime)},
+                              {"system_s", secs(ru.ru_stime)}, {"process_wall_s", ended.wall_s}, {"max_rss_kib", ru.ru_maxrss}};
+    io::write_text_atomic(root / (r.rel + ".rusage.json"), cost.dump(2) + "\n");
+  };
+  const auto executed = ensemble::execute(runs, root, dist, ex, 0);
+  if (!dist.root()) return dist.exit_code(0);
+  if (executed.interrupted) {
+    std::fprintf(stderr, "crackle accuracy: interrupted; run the same command again to resume.\n");
+    return dist.exit_code(130);
+  }
+  Invocation call{started, load_start, todo.size(), skipped, jobs, threads, executed.wall_s, {}, dist.size(), {}};
+  for (const auto& r : runs) {
+    if (r.status == ensemble::Run::Status::failed) call.failed.push_back(r.rel);
+    if (dist.mpi()) call.ran_on[r.rel] = r.rank;
+  }
+  // Rank 0 reads the runs back and reports; the other ranks wait for its exit code.
+  int rc = 2;
+  try {
+    rc = report(opt, preset, plan, base, root, call);
+  } catch (...) {
+    dist.exit_code(2);
+    throw;
+  }
+  return dist.exit_code(rc);
+}
+
+/// Reads the runs back and writes accuracy.{csv,json,md} (and the figure); the exit code.
+int report(const AccuracyOptions& opt, acc::Preset preset, const acc::Plan& plan, const scene::SceneDef& base,
+           const fs::path& root, const Invocation& call) {
+  const auto& [started, load_start, n_started, skipped, jobs, threads, runs_wall, failed, mpi_ranks, ran_on] = call;
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t n_total = plan.settings.size() * plan.seeds.size();
+
 
   // Read back. The burst window is the same in τ for every setting of a seed: t_corr_steps × the
   // Δt of the base run of that seed (a window of t_corr_steps × each run's own Δt would make the
@@ -284,7 +298,11 @@ int cmd_accuracy(const AccuracyOptions& opt) {
   j["loadavg_end"] = loadavg();
   j["jobs"] = jobs;
   j["threads_per_run"] = threads;
-  j["runs_started"] = todo.size();
+  if (mpi_ranks > 1) {
+    j["mpi_ranks"] = mpi_ranks;
+    j["mpi_rank_of_run"] = ran_on;
+  }
+  j["runs_started"] = n_started;
   j["runs_skipped"] = skipped;
   j["study_wall_s"] = runs_wall;
   double sum_wall = 0.0, sum_cpu = 0.0;
@@ -308,7 +326,7 @@ int cmd_accuracy(const AccuracyOptions& opt) {
     if (!inv.is_array()) inv = nlohmann::json::array();
   }
   inv.push_back({{"started", started}, {"finished", now_iso()}, {"preset", acc::preset_name(preset)},
-                 {"runs_started", todo.size()}, {"runs_skipped", skipped}, {"jobs", jobs},
+                 {"runs_started", n_started}, {"runs_skipped", skipped}, {"jobs", jobs}, {"mpi_ranks", mpi_ranks},
                  {"runs_wall_s", runs_wall}, {"loadavg_start", load_start}, {"loadavg_end", loadavg()}});
   io::write_text_atomic(inv_path, inv.dump(2) + "\n");
   j["invocations"] = inv;
@@ -318,7 +336,7 @@ int cmd_accuracy(const AccuracyOptions& opt) {
   for (const auto& i : inv)
     history += fmt::format("\n- {}: {} runs started, {} skipped, {} at once, {} (load average {} → {})",
                            i.value("started", std::string()), i.value("runs_started", 0), i.value("runs_skipped", 0),
-                           i.value("jobs", 0), fmt_duration(i.value("runs_wall_s", 0.0)),
+                           i.value("jobs", 0), ensemble::format_duration(i.value("runs_wall_s", 0.0)),
                            i.value("loadavg_start", std::string()), i.value("loadavg_end", std::string()));
   io::write_text_atomic(root / "accuracy.md",
                         fmt::format("# Accuracy study ({} preset)\n\nMachine: {} ({} cores). The runs took {:.0f} s of "
@@ -350,7 +368,7 @@ int cmd_accuracy(const AccuracyOptions& opt) {
   if (!opt.quiet) {
     std::printf("crackle accuracy: %zu runs (%zu run now, %zu skipped) in %s; outputs in %s/ (accuracy.csv, "
                 "accuracy.json, accuracy.md%s)\n",
-                n_total, todo.size(), skipped, fmt_duration(runs_wall).c_str(), root.c_str(),
+                n_total, n_started, skipped, ensemble::format_duration(runs_wall).c_str(), root.c_str(),
                 opt.no_figure ? "" : ", accuracy.png, accuracy.pdf");
     for (const auto& f : result.families) {
       if (f.knob == "effects") continue;

@@ -1,2 +1,2 @@
 crackle_library(crackle_ensemble)
-target_link_libraries(crackle_ensemble PUBLIC crackle_io PRIVATE fmt::fmt)
+target_link_libraries(crackle_ensemble PUBLIC crackle_io crackle_scene nlohmann_json::nlohmann_json PRIVATE fmt::fmt MPI::MPI_C)

@@ -123,3 +123,35 @@ TEST(SlurmSweep, ArrayTasksRunTheirChunksAndResumeFromCheckpoints) {
         EXPECT_TRUE(slurp(a / f) == slurp(b / f)) << m << "/" << seed << ": " << f << " differs";
     }
 }
+
+// Issue 18/19: `crackle accuracy` runs its study through the same ensemble library, so under
+// mpirun its runs spread over the ranks too, and every run gives the bytes of the study run in
+// one process. Rank 0 alone reads them back and writes accuracy.json (with the rank of each run).
+TEST(MpiAccuracy, TwoRanksShareTheStudyAndGiveTheSameRuns) {
+  const fs::path dir = fs::temp_directory_path() / "crackle_mpi_accuracy";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // Short runs (20 τ of each setting of the CI preset, one seed): the distribution is tested, not the study.
+  const std::string args = " accuracy --preset ci --seeds 1 --set run.t_max=20 --no-figure -j 1 -q -o ";
+  auto r = crackle::test::run_shell(kEnv + CRACKLE_EXE + args + (dir / "one").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = crackle::test::run_shell(kEnv + "mpirun -n 2 --oversubscribe " + CRACKLE_EXE + args + (dir / "mpi").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto one = nlohmann::json::parse(slurp(dir / "one" / "accuracy.json"));
+  const auto mpi = nlohmann::json::parse(slurp(dir / "mpi" / "accuracy.json"));
+  EXPECT_FALSE(one.contains("mpi_ranks"));
+  ASSERT_EQ(mpi.value("mpi_ranks", 0), 2);
+  ASSERT_TRUE(mpi.contains("mpi_rank_of_run"));
+  std::set<int> ranks;
+  std::size_t runs = 0;
+  for (const auto& [rel, rank] : mpi["mpi_rank_of_run"].items()) {
+    ++runs;
+    ranks.insert(rank.get<int>());
+    for (const char* f : {"events.csv", "force.csv", "energy.csv"})
+      EXPECT_TRUE(slurp(dir / "one" / rel / f) == slurp(dir / "mpi" / rel / f)) << rel << ": " << f << " differs";
+    EXPECT_TRUE(fs::exists(dir / "mpi" / (rel + ".rusage.json"))) << rel << ": its cost, written by the rank that ran it";
+  }
+  EXPECT_EQ(runs, one.value("runs_started", 0U));
+  EXPECT_EQ(ranks.size(), 2U) << "the runs were spread over both ranks";
+  EXPECT_EQ(slurp(dir / "one" / "accuracy.csv").empty(), false);
+}
