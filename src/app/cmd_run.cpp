@@ -556,7 +556,7 @@ int cmd_run(const CommonOptions& opt_in, const std::string& resume) {
     const auto& q = driver->stats();
     const auto& st = world.static_stats();
     j["quasi_static"] = {{"load_advances", q.load_advances}, {"advance_solves", q.advance_solves},
-                         {"avalanches", q.avalanches}, {"restarts", q.restarts}, {"retries", q.retries},
+                         {"avalanches", q.avalanches}, {"restarts", q.restarts}, {"relax_resumes", q.relax_resumes}, {"retries", q.retries}, {"failed_advances", q.failed_advances},
                          {"overshoots", q.overshoots}, {"unstable_advances", q.unstable_advances}, {"max_overshoot", q.max_overshoot}, {"tails_cut", q.tails_cut},
                          {"dynamic_steps", q.dynamic_steps}, {"max_residual", q.max_residual},
                          {"solves", st.solves}, {"newton_iterations", st.iterations},

@@ -35,6 +35,7 @@ void QuasiStaticDriver::state(model::StateArchive& ar) {
   ar.pod(f_max_);
   ar.pod(tail_force_);
   ar.pod(tail_steps_);
+  ar.pod(resumes_);
 }
 
 bool QuasiStaticDriver::fail(const std::string& what) {
@@ -124,7 +125,19 @@ void QuasiStaticDriver::end_avalanche() {
   const auto rep = w_.solve_equilibrium(true);
   stats_.relax_seconds += seconds_since(t0);
   if (!rep.converged) {
-    fail("relaxing after the avalanche: " + rep.message);
+    if (resumes_ < static_cast<std::uint64_t>(def_.quasi_static.relax_resumes)) {
+      // No equilibrium near the state the avalanche died out in (a relaxation stalled at a
+      // residual ~10⁻² post-peak, half size): the avalanche is not over. Its dynamics, with
+      // breaking, goes on from where the relaxation stopped (at rest); the next time it dies out
+      // it is relaxed again.
+      ++resumes_;
+      ++stats_.relax_resumes;
+      restart_quiet_clock();
+      state_ = State::avalanche;
+      return;
+    }
+    fail(fmt::format("relaxing after the avalanche ({} time(s) resumed, quasi_static.relax_resumes): {}", resumes_,
+                     rep.message));
     return;
   }
   stats_.max_residual = std::max(stats_.max_residual, rep.residual);
@@ -139,6 +152,7 @@ void QuasiStaticDriver::end_avalanche() {
 }
 
 void QuasiStaticDriver::begin_avalanche(double d_start, double f_start, double u_start, double d, double f) {
+  resumes_ = 0;
   w_.book_load_advance(d_start, f_start, d, f, u_start);
   w_.advance_clock((d - d_start) / def_.plates.speed);
   ++stats_.avalanches;
@@ -170,6 +184,7 @@ bool QuasiStaticDriver::load_to_next_break() {
   double glo = 0.0, ghi = 0.0;
   const double guard = def_.specimen.height;  // a plate deeper than the bar is tall: no break can be found
   double cap = qs.max_increment;  // halved after a solve that fails
+  std::int64_t failed_solves = 0;
   for (std::int64_t k = 0; k < qs.max_bracket; ++k) {
     double d;
     std::vector<double> guess;
@@ -211,12 +226,16 @@ bool QuasiStaticDriver::load_to_next_break() {
       w_.set_positions(lo.q);
       w_.hold_plate(lo.d);
       w_.static_residual();
-      if (cap < 1e-6 * def_.specimen.cell_size) {
+      // Every failed solve costs a damped-dynamics round (2000 steps): solves that fail and
+      // succeed by turns crept for 11–17 min in one advance on two half-size runs.
+      const bool too_many = ++failed_solves >= qs.max_failed_solves;
+      if (cap < 1e-6 * def_.specimen.cell_size || too_many) {
         // No equilibrium however small the advance: the bar is unstable here (broken into
         // pieces that a held plate cannot hold still, a mechanism). What happens next is dynamic:
         // an avalanche from the last equilibrium with the plate just past it.
         w_.hold_plate(lo.d + cap);
         ++stats_.unstable_advances;
+        stats_.failed_advances += too_many;
         begin_avalanche(d_start, f_start, u_start, lo.d + cap, lo.f);
         return true;
       }

@@ -30,6 +30,8 @@ struct QuasiStaticStats {
   std::uint64_t overshoots = 0;        ///< breaks started past a jump of the equilibrium path (index above the window)
   double max_overshoot = 0.0;          ///< largest failure index - 1 of such a start
   std::uint64_t restarts = 0;          ///< relaxations that left a beam at ≥ 1 (dynamics resumed)
+  std::uint64_t relax_resumes = 0;     ///< relaxations that found no equilibrium (dynamics resumed from where they stopped)
+  std::uint64_t failed_advances = 0;   ///< load advances ended by max_failed_solves (counted in unstable_advances too)
   std::uint64_t tails_cut = 0;         ///< avalanches ended by max_tail with kinetic energy above kinetic_tol
   std::uint64_t dynamic_steps = 0;     ///< integrated steps
   double dynamic_seconds = 0.0;        ///< wall time of the integrated steps
@@ -90,6 +92,7 @@ class QuasiStaticDriver {
   double f_max_ = 0.0;                  // largest plate force so far
   double tail_force_ = 0.0;             // sum of the plate force over the steps since the last break
   std::uint64_t tail_steps_ = 0;
+  std::uint64_t resumes_ = 0;           // failed relaxations since the last load advance
 };
 
 }  // namespace crackle::physics

@@ -84,6 +84,8 @@ struct QuasiStaticDef {
   std::int64_t max_newton = 60;      ///< Newton iterations per solve before it stops with an error
   double break_tol = 1e-4;           ///< the next break is loaded to a failure index in [1, 1 + break_tol]
   std::int64_t max_bracket = 1000;    ///< equilibrium solves per load advance before it stops with an error
+  std::int64_t max_failed_solves = 100;  ///< failed solves in one load advance before the avalanche starts from its last equilibrium
+  std::int64_t relax_resumes = 4;    ///< failed relaxations after one avalanche that resume its dynamics before the run stops with an error
   double quiet_time = 20.0;          ///< an avalanche has died out after this long without a break [τ] ...
   double kinetic_tol = 1e-3;         ///< ... and with kinetic energy ≤ this × the beams' elastic energy
   double max_tail = 200.0;           ///< ... or, whatever the kinetic energy, after this long without a break [τ]
