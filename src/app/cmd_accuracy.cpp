@@ -2,7 +2,7 @@
 // issue 6 (docs/accuracy.md). Each run is a child process `/proc/self/exe run DIR/base.toml
 // --set ...` writing DIR/<setting>/seed=<k>; several run at once; a complete folder (holding
 // summary.json) is skipped, so an interrupted study resumes. The statistics are in
-// accuracy_study.cpp; this file launches the runs, reads them back and writes DIR/accuracy.csv,
+// src/accuracy/study.cpp; this file launches the runs, reads them back and writes DIR/accuracy.csv,
 // DIR/accuracy.json, DIR/accuracy.md and (src/figures/accuracy.py) DIR/accuracy.png and .pdf.
 #include <fmt/format.h>
 #include <sys/resource.h>
@@ -24,7 +24,7 @@
 #include <thread>
 
 #include "analysis/events_io.hpp"
-#include "app/accuracy_study.hpp"
+#include "accuracy/study.hpp"
 #include "app/commands.hpp"
 #include "ensemble/distributor.hpp"
 #include "ensemble/executor.hpp"
@@ -36,7 +36,7 @@
 namespace crackle::app {
 namespace {
 namespace fs = std::filesystem;
-namespace acc = accuracy;
+namespace acc = crackle::accuracy;
 using scene::SceneError;
 
 struct AccuracyOptions {

@@ -1,6 +1,6 @@
 // crackle analyze DIR [-o OUT]: every complete run under DIR, pooled per (limit, m), reduced to
 // tidy CSV/JSON (densities, fits with bootstrap-over-runs errors, collapse, D(m)) and, with
-// --validation, the table of our numbers beside the paper's. Statistics: analysis_pipeline.cpp.
+// --validation, the table of our numbers beside the paper's. Statistics: src/analysis/pipeline/.
 #include <fmt/format.h>
 
 #include <atomic>
@@ -10,12 +10,18 @@
 #include <mutex>
 #include <thread>
 
-#include "app/analysis_pipeline.hpp"
+#include "analysis/pipeline/pipeline.hpp"
 #include "app/commands.hpp"
 #include "io/output_dir.hpp"
 
 namespace crackle::app {
 namespace {
+using pipeline::PipelineOptions;
+using pipeline::RunData;
+using pipeline::find_run_dirs;
+using pipeline::load_run;
+using pipeline::run_pipeline;
+using pipeline::validation_markdown;
 namespace fs = std::filesystem;
 
 struct AnalyzeOptions {

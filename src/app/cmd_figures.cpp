@@ -18,7 +18,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "app/analysis_pipeline.hpp"
+#include "analysis/pipeline/pipeline.hpp"
 #include "app/commands.hpp"
 #include "io/output_dir.hpp"
 #include "scene/scene.hpp"
@@ -27,6 +27,13 @@ extern char** environ;
 
 namespace crackle::app {
 namespace {
+using pipeline::PipelineOptions;
+using pipeline::RunData;
+using pipeline::find_run_dirs;
+using pipeline::load_run;
+using pipeline::run_pipeline;
+using pipeline::validation_markdown;
+using pipeline::limit_of_lambda_eps;
 namespace fs = std::filesystem;
 
 struct FiguresOptions {

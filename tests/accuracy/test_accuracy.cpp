@@ -8,10 +8,10 @@
 #include <set>
 #include <sstream>
 
-#include "app/accuracy_study.hpp"
+#include "accuracy/study.hpp"
 #include "physics/integrator.hpp"
 
-using namespace crackle::app::accuracy;
+using namespace crackle::accuracy;
 namespace scene = crackle::scene;
 using crackle::model::BreakEvent;
 

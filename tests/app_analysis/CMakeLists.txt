@@ -1,8 +1,8 @@
-# The analysis pipeline (linked from its source, as the crackle executable does) on synthetic run
-# folders; the sweep, analyze and figures commands through the executable.
+# The analysis pipeline (src/analysis/pipeline) on synthetic run folders; the sweep, analyze and
+# figures commands through the executable.
 crackle_test(app_analysis_pipeline_test LABEL unit
-  SOURCES test_pipeline.cpp ${PROJECT_SOURCE_DIR}/src/app/analysis_pipeline.cpp
-  LIBS crackle_analysis crackle_scene nlohmann_json::nlohmann_json fmt::fmt)
+  SOURCES test_pipeline.cpp
+  LIBS crackle_pipeline nlohmann_json::nlohmann_json fmt::fmt)
 target_link_libraries(app_analysis_pipeline_test PRIVATE crackle_warnings)
 
 crackle_test(app_analysis_commands_test LABEL scene

@@ -9,7 +9,7 @@
 #include <map>
 #include <sstream>
 
-#include "app/analysis_pipeline.hpp"
+#include "analysis/pipeline/pipeline.hpp"
 #include "synthetic_runs.hpp"
 
 namespace fs = std::filesystem;
@@ -78,9 +78,9 @@ TEST(Pipeline, HandMadeRunGivesTheCountedAnswers) {
   const auto scene = test::scene_text(false, 2.0, 1, 24.0, 10.0, "[analysis]\nnucl_window_lo = 0.3\nnucl_window_hi = 0.8\n");
   test::write_run(d / "run1", scene, events, test::triangle_force(2.5, 7.0, 0.05), 10, 24.0, 10.0, 0.01);
 
-  const auto dirs = app::find_run_dirs(d);
+  const auto dirs = pipeline::find_run_dirs(d);
   ASSERT_EQ(dirs.size(), 1u);
-  const auto r = app::load_run(dirs[0], d);
+  const auto r = pipeline::load_run(dirs[0], d);
   EXPECT_EQ(r.limit, "stretching");
   EXPECT_EQ(r.N, 10u);
   EXPECT_NEAR(r.t_corr, 0.1, 1e-15);
@@ -108,10 +108,10 @@ TEST(Pipeline, HandMadeRunGivesTheCountedAnswers) {
   EXPECT_EQ(r.profile.broken, (std::vector<int>{0, 0, 1, 0}));
   EXPECT_EQ(r.fpz_at_profile, 3.0);
 
-  app::PipelineOptions opt;
+  pipeline::PipelineOptions opt;
   opt.bootstrap = 0;
   opt.quiet = true;
-  const auto a = app::run_pipeline({r}, opt, d / "analysis");
+  const auto a = pipeline::run_pipeline({r}, opt, d / "analysis");
   for (const char* f : {"analysis.json", "runs.csv", "groups.csv", "burst_size.csv", "waiting_time.csv", "ctj.csv",
                         "nucleation.csv", "damage_profile.csv", "damage_vs_m.csv", "force.csv", "burst_series.csv",
                         "curves.csv", "fits.csv", "burst_size_collapse.csv"})
@@ -135,10 +135,10 @@ TEST(Pipeline, HandMadeRunGivesTheCountedAnswers) {
   EXPECT_EQ(profile[2].at("d"), "1");
   EXPECT_EQ(a["groups"][0]["bursts_removed"], 1);
   // A second analysis replaces the folder; a foreign folder is never replaced.
-  EXPECT_NO_THROW(app::run_pipeline({r}, opt, d / "analysis"));
+  EXPECT_NO_THROW(pipeline::run_pipeline({r}, opt, d / "analysis"));
   fs::create_directories(d / "foreign");
   std::ofstream(d / "foreign" / "notes.txt") << "mine";
-  EXPECT_THROW(app::run_pipeline({r}, opt, d / "foreign"), std::runtime_error);
+  EXPECT_THROW(pipeline::run_pipeline({r}, opt, d / "foreign"), std::runtime_error);
   EXPECT_TRUE(fs::exists(d / "foreign" / "notes.txt"));
 }
 
@@ -157,18 +157,18 @@ TEST(Pipeline, FindsOnlyCompleteRunsAndGroupsByLimitAndM) {
   test::make_synthetic_run(d / "s" / "m=2" / "seed=2.partial", s);
   test::make_synthetic_run(d / "s" / "m=2" / "seed=3", s);
   fs::remove(d / "s" / "m=2" / "seed=3" / "summary.json");
-  const auto dirs = app::find_run_dirs(d);
+  const auto dirs = pipeline::find_run_dirs(d);
   ASSERT_EQ(dirs.size(), 4u);
-  std::vector<app::RunData> runs;
-  for (const auto& p : dirs) runs.push_back(app::load_run(p, d));
+  std::vector<pipeline::RunData> runs;
+  for (const auto& p : dirs) runs.push_back(pipeline::load_run(p, d));
   std::map<std::string, int> count;
   for (const auto& r : runs) ++count[fmt::format("{} {}", r.limit, r.m)];
   EXPECT_EQ(count["bending 2"], 1);
   EXPECT_EQ(count["bending 4"], 1);
   EXPECT_EQ(count["stretching 2"], 1);
   EXPECT_EQ(count["stretching 4"], 1);
-  EXPECT_EQ(app::limit_of_lambda_eps(0.05), "stretching");
-  EXPECT_EQ(app::limit_of_lambda_eps(1.0), "bending");
+  EXPECT_EQ(pipeline::limit_of_lambda_eps(0.05), "stretching");
+  EXPECT_EQ(pipeline::limit_of_lambda_eps(1.0), "bending");
 }
 
 // An ensemble from known laws: Δ ∝ Δ^−1.3 e^−(Δ/b_m)^1.5 with b_m growing with m, T ∝ T^−1.8 e^−T/5
@@ -186,13 +186,13 @@ TEST(Pipeline, RecoversKnownExponentsOfASyntheticEnsemble) {
       s.D = 0.05 + 0.5 * std::pow(ms[i], -1.5);
       test::make_synthetic_run(d / fmt::format("m={}", ms[i]) / fmt::format("seed={}", seed), s);
     }
-  std::vector<app::RunData> runs;
-  for (const auto& p : app::find_run_dirs(d)) runs.push_back(app::load_run(p, d));
+  std::vector<pipeline::RunData> runs;
+  for (const auto& p : pipeline::find_run_dirs(d)) runs.push_back(pipeline::load_run(p, d));
   ASSERT_EQ(runs.size(), 16u);
-  app::PipelineOptions opt;
+  pipeline::PipelineOptions opt;
   opt.bootstrap = 12;
   opt.quiet = true;
-  const auto a = app::run_pipeline(runs, opt, d / "analysis");
+  const auto a = pipeline::run_pipeline(runs, opt, d / "analysis");
 
   // D(m): exact up to the rounding of D N to whole beams.
   const auto* dm = find_fit(a, "stretching", "limit", 0, "damage_vs_m", "offset_powerlaw", "wlsq");
@@ -250,7 +250,7 @@ TEST(Pipeline, RecoversKnownExponentsOfASyntheticEnsemble) {
   }
   EXPECT_GE(sums.size(), 8u);
   for (const auto& [k, v] : sums) EXPECT_NEAR(v, 1.0, 1e-6) << k;
-  const std::string md = app::validation_markdown(a);
+  const std::string md = pipeline::validation_markdown(a);
   EXPECT_NE(md.find("| V2 | μ^s"), std::string::npos);
   EXPECT_NE(md.find("1.9 ± 0.1"), std::string::npos);
 }
@@ -266,7 +266,7 @@ TEST(Pipeline, WaitingTimeNormaliserAndFitNearTauOne) {
         const double s = (1.0 - tau) / d;
         if (s > 0.0 && s < 0.05) continue;  // the region where the closed form is unreliable
         const double lib = analysis::log_norm_cutoff_cont(tau, b, d, 0.1);
-        const double q = app::log_norm_cutoff_quad(tau, std::log(b), d, std::log(0.1));
+        const double q = pipeline::log_norm_cutoff_quad(tau, std::log(b), d, std::log(0.1));
         worst = std::max(worst, std::abs(lib - q) / std::max(1.0, std::abs(lib)));
       }
   EXPECT_LT(worst, 2e-4);
@@ -278,12 +278,12 @@ TEST(Pipeline, WaitingTimeNormaliserAndFitNearTauOne) {
     const double v = 0.1 * std::pow(1.0 - rng.uniform(), -1.0 / 0.05);
     if (rng.uniform() < std::exp(-(v - 0.1) / 20.0)) x.push_back(v);
   }
-  const auto f = app::fit_cutoff_cont_quad(x, 0.1, 1.0);
+  const auto f = pipeline::fit_cutoff_cont_quad(x, 0.1, 1.0);
   ASSERT_TRUE(std::isfinite(f.se_tau));
   EXPECT_NEAR(f.tau, 1.05, 4 * f.se_tau + 0.01);
   EXPECT_NEAR(f.b, 20.0, 4 * f.se_b + 1.0);
   EXPECT_NEAR(f.log_likelihood, analysis::cutoff_loglik_cont(x, f.tau, f.b, 1.0, 0.1), 0.05);
-  const auto g = app::fit_cutoff_cont_quad(x, 0.1);  // δ free: close to 1
+  const auto g = pipeline::fit_cutoff_cont_quad(x, 0.1);  // δ free: close to 1
   EXPECT_NEAR(g.tau, 1.05, 4 * g.se_tau + 0.02);
   EXPECT_NEAR(g.delta, 1.0, 4 * g.se_delta + 0.05);
 }

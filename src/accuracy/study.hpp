@@ -34,7 +34,7 @@
 #include "model/events.hpp"
 #include "scene/scene.hpp"
 
-namespace crackle::app::accuracy {
+namespace crackle::accuracy {
 
 // ---------------------------------------------------------------------------------------------
 // Observables
@@ -227,4 +227,4 @@ nlohmann::json to_json(const Plan& plan, const StudyResult& r, const std::vector
 /// The tables of docs/accuracy.md (markdown), from the result alone.
 std::string to_markdown(const Plan& plan, const StudyResult& r);
 
-}  // namespace crackle::app::accuracy
+}  // namespace crackle::accuracy

@@ -1,4 +1,4 @@
-#include "app/accuracy_study.hpp"
+#include "accuracy/study.hpp"
 
 #include <fmt/format.h>
 
@@ -13,7 +13,7 @@
 #include "analysis/fit_powerlaw.hpp"
 #include "physics/integrator.hpp"
 
-namespace crackle::app::accuracy {
+namespace crackle::accuracy {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -706,4 +706,4 @@ std::string to_markdown(const Plan& plan, const StudyResult& r) {
   return out.str();
 }
 
-}  // namespace crackle::app::accuracy
+}  // namespace crackle::accuracy
