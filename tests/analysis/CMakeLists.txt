@@ -17,3 +17,5 @@ crackle_test(analysis_collapse_test LABEL unit
   SOURCES test_collapse.cpp
   LIBS crackle_analysis)
 target_link_libraries(analysis_collapse_test PRIVATE crackle_warnings)
+
+add_subdirectory(pipeline)

@@ -1,1 +1,1 @@
-crackle_test(test_specimen LABEL unit SOURCES test_polygon.cpp test_specimen.cpp LIBS crackle_model)
+crackle_test(test_specimen LABEL unit SOURCES test_specimen.cpp LIBS crackle_model)

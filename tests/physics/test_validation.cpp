@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "model/build.hpp"
-#include "world/test_support.hpp"
+#include "physics/test_support.hpp"
 #include "physics/beam_batch.hpp"
 #include "physics/world.hpp"
 #include "scene/scene.hpp"

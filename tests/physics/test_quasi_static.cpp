@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "model/build.hpp"
-#include "world/test_support.hpp"
+#include "physics/test_support.hpp"
 #include "physics/quasi_static.hpp"
 #include "physics/world.hpp"
 #include "scene/scene.hpp"

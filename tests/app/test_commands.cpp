@@ -11,7 +11,7 @@
 #include <sstream>
 
 #include "run_crackle.hpp"
-#include "synthetic_runs.hpp"
+#include "analysis/pipeline/synthetic_runs.hpp"
 
 namespace fs = std::filesystem;
 

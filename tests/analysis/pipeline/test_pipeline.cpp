@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "analysis/pipeline/pipeline.hpp"
-#include "synthetic_runs.hpp"
+#include "analysis/pipeline/synthetic_runs.hpp"
 
 namespace fs = std::filesystem;
 using namespace crackle;
