@@ -16,19 +16,13 @@
 
 namespace crackle::app {
 namespace {
-using pipeline::PipelineOptions;
-using pipeline::RunData;
-using pipeline::find_run_dirs;
-using pipeline::load_run;
-using pipeline::run_pipeline;
-using pipeline::validation_markdown;
 namespace fs = std::filesystem;
 
 struct AnalyzeOptions {
   std::string dir;
   std::string out;
   std::string validation;
-  PipelineOptions pipe;
+  pipeline::PipelineOptions pipe;
   bool skip_bad = false;
   bool t_min_at_tcorr = false;
 };
@@ -38,7 +32,7 @@ int cmd_analyze(AnalyzeOptions opt) {
   const fs::path root(opt.dir);
   if (!fs::is_directory(root)) throw std::runtime_error(fmt::format("{}: not a folder", opt.dir));
   const fs::path out = opt.out.empty() ? root / "analysis" : fs::path(opt.out);
-  const auto dirs = find_run_dirs(root, out);
+  const auto dirs = pipeline::find_run_dirs(root, out);
   if (dirs.empty())
     throw std::runtime_error(fmt::format("{}: no complete run folders (with summary.json, scene.toml, events.csv, "
                                          "force.csv) below it",
@@ -46,13 +40,13 @@ int cmd_analyze(AnalyzeOptions opt) {
   if (!opt.pipe.quiet) std::fprintf(stderr, "crackle analyze: %zu complete runs under %s\n", dirs.size(), opt.dir.c_str());
 
   // Loading parses the logs; it runs in threads, and the order of the result is the sorted order.
-  std::vector<RunData> runs(dirs.size());
+  std::vector<pipeline::RunData> runs(dirs.size());
   std::vector<std::string> errors(dirs.size());
   std::atomic<std::size_t> next{0};
   auto worker = [&] {
     for (std::size_t i = next++; i < dirs.size(); i = next++) {
       try {
-        runs[i] = load_run(dirs[i], root, opt.pipe.curve_points, opt.pipe.t_corr);
+        runs[i] = pipeline::load_run(dirs[i], root, opt.pipe.curve_points, opt.pipe.t_corr);
       } catch (const std::exception& e) {
         errors[i] = e.what();
       }
@@ -63,7 +57,7 @@ int cmd_analyze(AnalyzeOptions opt) {
   for (unsigned t = 1; t < std::min<unsigned>(nt, static_cast<unsigned>(dirs.size())); ++t) pool.emplace_back(worker);
   worker();
   for (auto& t : pool) t.join();
-  std::vector<RunData> good;
+  std::vector<pipeline::RunData> good;
   std::size_t bad = 0;
   for (std::size_t i = 0; i < dirs.size(); ++i) {
     if (errors[i].empty()) {
@@ -79,11 +73,11 @@ int cmd_analyze(AnalyzeOptions opt) {
     return 1;
   }
 
-  const auto j = run_pipeline(good, opt.pipe, out);
+  const auto j = pipeline::run_pipeline(good, opt.pipe, out);
   if (!opt.validation.empty()) {
     const fs::path v(opt.validation);
     if (v.has_parent_path()) fs::create_directories(v.parent_path());
-    io::write_text_atomic(v, validation_markdown(j));
+    io::write_text_atomic(v, pipeline::validation_markdown(j));
   }
   for (const auto& w : j["warnings"]) std::fprintf(stderr, "crackle analyze: warning: %s\n", w.get<std::string>().c_str());
   if (!opt.pipe.quiet) {

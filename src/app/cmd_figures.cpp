@@ -27,13 +27,6 @@ extern char** environ;
 
 namespace crackle::app {
 namespace {
-using pipeline::PipelineOptions;
-using pipeline::RunData;
-using pipeline::find_run_dirs;
-using pipeline::load_run;
-using pipeline::run_pipeline;
-using pipeline::validation_markdown;
-using pipeline::limit_of_lambda_eps;
 namespace fs = std::filesystem;
 
 struct FiguresOptions {
@@ -45,7 +38,7 @@ struct FiguresOptions {
   std::string validation;
   std::string frames;
   bool reanalyze = false;
-  PipelineOptions pipe;
+  pipeline::PipelineOptions pipe;
 };
 
 /// Where the figure scripts are: --scripts, $CRACKLE_FIGURES_DIR, the source tree this binary was
@@ -141,7 +134,7 @@ std::map<std::string, fs::path> latest_frames(const fs::path& root) {
     if (!fs::exists(run / "scene.toml")) continue;
     std::string limit;
     try {
-      limit = limit_of_lambda_eps(scene::load_scene(run / "scene.toml").breaking.lambda_eps);
+      limit = pipeline::limit_of_lambda_eps(scene::load_scene(run / "scene.toml").breaking.lambda_eps);
     } catch (const std::exception&) {
       continue;
     }
@@ -172,10 +165,10 @@ int cmd_figures(const FiguresOptions& opt) {
   if (opt.reanalyze || !fs::exists(analysis / "analysis.json")) {
     if (analysis == root) throw std::runtime_error("figures: --reanalyze needs the sweep folder, not an analysis folder");
     if (!opt.pipe.quiet) std::fprintf(stderr, "crackle figures: analysing %s first -> %s\n", root.c_str(), analysis.c_str());
-    std::vector<RunData> runs;
-    for (const auto& d : find_run_dirs(root, analysis)) runs.push_back(load_run(d, root, opt.pipe.curve_points, opt.pipe.t_corr));
+    std::vector<pipeline::RunData> runs;
+    for (const auto& d : pipeline::find_run_dirs(root, analysis)) runs.push_back(pipeline::load_run(d, root, opt.pipe.curve_points, opt.pipe.t_corr));
     if (runs.empty()) throw std::runtime_error(fmt::format("{}: no analysis.json and no complete runs", root.string()));
-    (void)run_pipeline(runs, opt.pipe, analysis);
+    (void)pipeline::run_pipeline(runs, opt.pipe, analysis);
   }
   nlohmann::json aj;
   {
@@ -225,7 +218,7 @@ int cmd_figures(const FiguresOptions& opt) {
   if (!opt.validation.empty()) {
     const fs::path v(opt.validation);
     if (v.has_parent_path()) fs::create_directories(v.parent_path());
-    io::write_text_atomic(v, validation_markdown(aj));
+    io::write_text_atomic(v, pipeline::validation_markdown(aj));
   }
   if (!failures.empty()) {
     for (const auto& f : failures) std::fprintf(stderr, "crackle figures: error: %s\n", f.c_str());
