@@ -18,7 +18,16 @@ std::vector<double> lerp(const std::vector<double>& a, const std::vector<double>
 }
 }  // namespace
 
-QuasiStaticDriver::QuasiStaticDriver(World& world, const scene::SceneDef& def) : w_(world), def_(def) {}
+QuasiStaticDriver::QuasiStaticDriver(World& world, const scene::SceneDef& def) : w_(world), def_(def) {
+  // The driver loads the bar to its next break. With no beam that can break, the relaxed state
+  // has a beam at its threshold that never breaks, and the avalanche restarts for ever (seen:
+  // 6.6 million steps at one δ on the CI bar before it was stopped).
+  if (!def.effects.breaking || !def.effects.beams)
+    throw scene::SceneError(fmt::format(
+        "{}: key 'effects.{}': expected true with plates.driving = \"quasi_static\" or plates.start = \"first_break\" "
+        "(the bar is loaded to its next break; with no beam that can break the run could never end)",
+        def.source, def.effects.beams ? "breaking" : "beams"));
+}
 
 void QuasiStaticDriver::state(model::StateArchive& ar) {
   ar.tag("quasi_static");

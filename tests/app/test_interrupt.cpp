@@ -125,3 +125,15 @@ TEST(Interrupt, ARunWhosePlatePassedTheBarStopsWithAMessage) {
   EXPECT_FALSE(fs::exists(d / "run"));
   EXPECT_TRUE(fs::exists(d / "run.partial" / "force.csv")) << "the results until then are kept";
 }
+
+TEST(Interrupt, AQuasiStaticRunWithNothingToBreakIsRefused) {
+  // Quasi-static driving loads to the next break; with effects.breaking = false the relaxed bar
+  // kept a beam at its threshold that never broke, and the avalanche restarted for ever.
+  const fs::path d = temp_dir("qs_never");
+  const auto r = crackle::test::run_crackle("run " + std::string(CRACKLE_SOURCE_DIR) + "/scenes/ci/stretching.toml -q -o " +
+                                            (d / "run").string() + " --set effects.breaking=false");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("key 'effects.breaking': expected true with plates.driving = \"quasi_static\""), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(d / "run"));
+}
