@@ -33,7 +33,9 @@ struct ExecuteResult {
   double wall_s = 0.0;
 };
 
-/// Runs the runs of `runs` (under `root`) whose status is pending, and sets each one's outcome
+/// Runs the runs of `runs` (under `root`) whose status is pending, each as `/proc/self/exe run
+/// ...`: call it from the crackle executable only (from a test binary, its children would be
+/// the test binary again, each running the same test). and sets each one's outcome
 /// (done, failed, interrupted; on rank 0 also the other ranks' runs, with the rank that ran
 /// them). Runs taken but never started stay pending. A failed run's output goes to
 /// ROOT/REL.log, named in a message; an empty log of a complete run is removed. Progress (runs
