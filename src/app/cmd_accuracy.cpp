@@ -26,6 +26,7 @@
 #include "analysis/events_io.hpp"
 #include "accuracy/study.hpp"
 #include "app/commands.hpp"
+#include "app/figure_scripts.hpp"
 #include "ensemble/distributor.hpp"
 #include "ensemble/executor.hpp"
 #include "ensemble/process_pool.hpp"
@@ -64,30 +65,6 @@ std::string trim(std::string s) {
   while (!s.empty() && (s.back() == '\n' || s.back() == ' ' || s.back() == '\t')) s.pop_back();
   const auto b = s.find_first_not_of(" \t");
   return b == std::string::npos ? std::string() : s.substr(b);
-}
-
-/// Where src/figures/accuracy.py is: $CRACKLE_SOURCE_DIR/src/figures, the source tree this file
-/// was compiled from, then relative to the executable (build/<dir>/src/app/crackle or
-/// build/src/app/crackle in a source tree).
-fs::path find_figure_script() {
-  std::vector<fs::path> cands;
-  if (const char* e = std::getenv("CRACKLE_SOURCE_DIR"); e && *e) cands.push_back(fs::path(e) / "src" / "figures");
-#ifdef CRACKLE_SOURCE_DIR
-  cands.push_back(fs::path(CRACKLE_SOURCE_DIR) / "src" / "figures");
-#endif
-  cands.push_back(fs::path(__FILE__).parent_path().parent_path() / "figures");
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    cands.push_back(exe.parent_path() / ".." / ".." / ".." / "src" / "figures");
-    cands.push_back(exe.parent_path() / ".." / ".." / ".." / ".." / "src" / "figures");
-  }
-  for (const auto& c : cands)
-    if (fs::exists(c / "accuracy.py")) return (c / "accuracy.py").lexically_normal();
-  std::string tried;
-  for (const auto& c : cands) tried += "\n  " + c.lexically_normal().string();
-  throw std::runtime_error("accuracy: src/figures/accuracy.py is not in any of:" + tried +
-                           "\n(set CRACKLE_SOURCE_DIR to the source tree)");
 }
 
 std::string now_iso() {
@@ -347,7 +324,7 @@ int report(const AccuracyOptions& opt, acc::Preset preset, const acc::Plan& plan
 
   int rc = failed.empty() && result.failed_runs.empty() ? 0 : 1;
   if (!opt.no_figure) {
-    const fs::path script = find_figure_script();
+    const fs::path script = find_figure_scripts("accuracy.py") / "accuracy.py";
     std::string python = opt.python;
     if (python.empty()) {
       const char* e = std::getenv("CRACKLE_PYTHON");

@@ -20,6 +20,7 @@
 
 #include "analysis/pipeline/pipeline.hpp"
 #include "app/commands.hpp"
+#include "app/figure_scripts.hpp"
 #include "io/output_dir.hpp"
 #include "scene/scene.hpp"
 
@@ -40,31 +41,6 @@ struct FiguresOptions {
   bool reanalyze = false;
   pipeline::PipelineOptions pipe;
 };
-
-/// Where the figure scripts are: --scripts, $CRACKLE_FIGURES_DIR, the source tree this binary was
-/// compiled from (CRACKLE_SOURCE_DIR if the build defines it, else the location of this file),
-/// then next to the executable (figures/ or ../share/crackle/figures/).
-fs::path find_scripts(const std::string& given) {
-  std::vector<fs::path> cands;
-  if (!given.empty()) cands.emplace_back(given);
-  if (const char* e = std::getenv("CRACKLE_FIGURES_DIR"); e && *e) cands.emplace_back(e);
-#ifdef CRACKLE_SOURCE_DIR
-  cands.push_back(fs::path(CRACKLE_SOURCE_DIR) / "src" / "figures");
-#endif
-  cands.push_back(fs::path(__FILE__).parent_path().parent_path() / "figures");
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    cands.push_back(exe.parent_path() / "figures");
-    cands.push_back(exe.parent_path().parent_path() / "share" / "crackle" / "figures");
-  }
-  for (const auto& c : cands)
-    if (fs::exists(c / "common.py")) return c;
-  std::string tried;
-  for (const auto& c : cands) tried += "\n  " + c.string();
-  throw std::runtime_error("figures: the plotting scripts (common.py, fig_*.py) are not in any of:" + tried +
-                           "\n(--scripts DIR or CRACKLE_FIGURES_DIR to point at src/figures)");
-}
 
 struct Proc {
   int code = 0;
@@ -155,7 +131,7 @@ int cmd_figures(const FiguresOptions& opt) {
   else if (fs::exists(root / "analysis.json")) analysis = root;
   else analysis = root / "analysis";
   const fs::path figdir = opt.out.empty() ? root / "figures" : fs::path(opt.out);
-  const fs::path scripts = find_scripts(opt.scripts);
+  const fs::path scripts = find_figure_scripts("common.py", opt.scripts);
   std::string python = opt.python;
   if (python.empty()) {
     const char* e = std::getenv("CRACKLE_PYTHON");
