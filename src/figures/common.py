@@ -233,3 +233,16 @@ def system_note(meta, limit):
 def group_ms(meta, limit):
     """The m values analysed for one limit (from analysis.json), whether or not a table has rows."""
     return sorted(g["m"] for g in meta["groups"] if g["limit"] == limit)
+
+def limits_with_runs(meta):
+    """(limit, the m values it has runs at) for each limit with runs, stretching first."""
+    for limit in LIMITS:
+        ms = group_ms(meta, limit)
+        if ms:
+            yield limit, ms
+
+
+def with_colours(ms):
+    """(m, colour) for the m values of one figure, one colour each."""
+    return zip(ms, colours(len(ms)))
+

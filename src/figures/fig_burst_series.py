@@ -1,14 +1,11 @@
 """Fig. 5: burst sizes against their start time in one run (burst_series_<limit>.pdf/png).
 Main panel: from shortly before the force peak to the last break; right panel: the whole run."""
-from common import legend_outside, main_and_side, LIMITS, dirs, plt, read, read_json, save, select, group_ms
+from common import legend_outside, main_and_side, dirs, plt, read, read_json, save, select, limits_with_runs
 
 analysis, out = dirs()
 rows = read(analysis, "burst_series.csv")
 meta = read_json(analysis)
-for limit in LIMITS:
-    ms = group_ms(meta, limit)
-    if not ms:
-        continue
+for limit, ms in limits_with_runs(meta):
     m = min(ms, key=lambda v: abs(v - 2.0))  # the m closest to the paper's m = 2
     sel = select(rows, limit=limit, m=m)
     if not sel:

@@ -1,7 +1,7 @@
 """Figs. 6, 7: burst-size distributions P(Δ) per m with the MLE of f(Δ) = a Δ^-τ exp(-(Δ/b)^δ)
 on 1..N (burst_size_<limit>), and the data collapse P = Δ̄^β f(Δ/Δ̄^α) with f fitted to the
 collapsed points as the paper did (collapse_<limit>; beside it: the raw distributions, where the paper has an inset)."""
-from common import legend_outside, main_and_side, LIMITS, Fits, colours, curve, dirs, pm, points, read, read_json, save, select, system_note, group_ms
+from common import legend_outside, main_and_side, Fits, colours, curve, dirs, pm, points, read, read_json, save, select, system_note, limits_with_runs
 
 analysis, out = dirs()
 hist = read(analysis, "burst_size.csv")
@@ -38,10 +38,7 @@ def collapsed(ax, limit, ms, cols, small=False):
     ax.set_yscale("log")
 
 
-for limit in LIMITS:
-    ms = group_ms(meta, limit)
-    if not ms:
-        continue
+for limit, ms in limits_with_runs(meta):
     cols = colours(len(ms))
     c = fits.get(limit, "all", None, "burst_size", "collapse", "houdayer_hartmann")
     j = fits.get(limit, "all", None, "burst_size", "powerlaw_stretched_cutoff_shared", "mle")

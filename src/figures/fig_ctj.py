@@ -1,19 +1,16 @@
 """Figs. 11, 12: crack-tip jump lengths p(l_CTJ) over the whole run, per m, with the paper's forms:
 bending a l^-γ + c e^-l/b (a normalised mixture), stretching a l^-γ e^-l/b (ctj_<limit>.pdf/png)."""
-from common import legend_outside, LIMITS, Fits, colours, curve, dirs, plt, pm, points, read, read_json, save, select, system_note, group_ms
+from common import legend_outside, Fits, curve, dirs, plt, pm, points, read, read_json, save, select, system_note, limits_with_runs, with_colours
 
 analysis, out = dirs()
 hist = read(analysis, "ctj.csv")
 curves = read(analysis, "curves.csv")
 fits = Fits(analysis)
 meta = read_json(analysis)
-for limit in LIMITS:
-    ms = group_ms(meta, limit)
-    if not ms:
-        continue
+for limit, ms in limits_with_runs(meta):
     model, par = ("mixture_powerlaw_exp", "gamma") if limit == "bending" else ("powerlaw_exp_cutoff", "tau")
     fig, ax = plt.subplots()
-    for m, c in zip(ms, colours(len(ms))):
+    for m, c in with_colours(ms):
         x, y, e = points(select(hist, limit=limit, pool="m", m=m))
         p = fits.get(limit, "m", m, "ctj", model, "mle")
         lab = f"m = {m:g}" + (rf": $\gamma$ = {pm(p, par)}, b = {pm(p, 'b', 1)}" if p else "")

@@ -1,18 +1,15 @@
 """Fig. 15: damage profile d(r) ahead of the tip when the crack first spans L_c/2, r/L_c, per m,
 with the binomial MLE of A r^-ρ e^-r/r0 (damage_profile_<limit>.pdf/png)."""
-from common import legend_outside, LIMITS, Fits, colours, curve, dirs, finite, plt, pm, read, read_json, save, select, system_note, group_ms
+from common import legend_outside, Fits, curve, dirs, finite, plt, pm, read, read_json, save, select, system_note, limits_with_runs, with_colours
 
 analysis, out = dirs()
 rows = read(analysis, "damage_profile.csv")
 curves = read(analysis, "curves.csv")
 fits = Fits(analysis)
 meta = read_json(analysis)
-for limit in LIMITS:
-    ms = group_ms(meta, limit)
-    if not ms:
-        continue
+for limit, ms in limits_with_runs(meta):
     fig, ax = plt.subplots()
-    for m, c in zip(ms, colours(len(ms))):
+    for m, c in with_colours(ms):
         sel = [r for r in select(rows, limit=limit, m=m) if finite(r["d"]) and r["d"] > 0]
         p = fits.get(limit, "m", m, "damage_profile", "powerlaw_exp_cutoff", "binomial_mle")
         lab = f"m = {m:g}" + (rf": $\rho$ = {pm(p, 'rho')}, $r_0/L_c$ = {pm(p, 'r0', 3)}" if p else "")

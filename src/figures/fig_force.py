@@ -1,15 +1,12 @@
 """Fig. 3: F/F_max against t of one representative run per m (force_<limit>.pdf/png)."""
-from common import legend_outside, LIMITS, colours, dirs, plt, read, read_json, save, select, system_note, group_ms
+from common import legend_outside, dirs, plt, read, read_json, save, select, system_note, limits_with_runs, with_colours
 
 analysis, out = dirs()
 rows = read(analysis, "force.csv")
 meta = read_json(analysis)
-for limit in LIMITS:
-    ms = group_ms(meta, limit)
-    if not ms:
-        continue
+for limit, ms in limits_with_runs(meta):
     fig, ax = plt.subplots()
-    for m, c in zip(ms, colours(len(ms))):
+    for m, c in with_colours(ms):
         sel = select(rows, limit=limit, m=m)
         if not sel:
             continue

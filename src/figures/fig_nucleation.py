@@ -1,19 +1,16 @@
 """Figs. 13, 14: nucleation lengths p(l_nucl) (FPZ extension by a break beyond it, sampled while
 the crack spans 0.4–0.6 L_c) against l_nucl/L_c, per m, with the pooled fit of l^-κ e^-l/b
 (nucleation_<limit>.pdf/png)."""
-from common import legend_outside, LIMITS, Fits, colours, curve, dirs, plt, pm, points, read, read_json, save, select, system_note, group_ms
+from common import legend_outside, Fits, dirs, plt, pm, points, read, read_json, save, select, system_note, limits_with_runs, with_colours
 
 analysis, out = dirs()
 hist = read(analysis, "nucleation.csv")
 curves = read(analysis, "curves.csv")
 fits = Fits(analysis)
 meta = read_json(analysis)
-for limit in LIMITS:
-    ms = group_ms(meta, limit)
-    if not ms:
-        continue
+for limit, ms in limits_with_runs(meta):
     fig, ax = plt.subplots()
-    for m, c in zip(ms, colours(len(ms))):
+    for m, c in with_colours(ms):
         x, y, e = points(select(hist, limit=limit, pool="m", m=m, variant="from_fpz"), xkey="x_frac", ykey="density_frac")
         p = fits.get(limit, "m", m, "nucleation", "powerlaw_exp_cutoff", "mle")
         ax.errorbar(x, y, yerr=e, fmt="o", ms=4, color=c, lw=0.6,

@@ -1,7 +1,7 @@
 """Figs. 8, 9: waiting-time distributions P(T) (end-to-start, unfiltered burst sequence) per m.
 Main panel: low disorder (m above the split) with the pooled MLE of f on T ≥ T_min; right panel:
 high disorder with its own pooled fit (waiting_time_<limit>.pdf/png)."""
-from common import legend_outside, main_and_side, LIMITS, Fits, colours, curve, dirs, plt, pm, points, read, read_json, save, select, system_note, group_ms
+from common import legend_outside, main_and_side, Fits, colours, curve, dirs, plt, pm, points, read, read_json, save, select, system_note, limits_with_runs
 
 analysis, out = dirs()
 hist = read(analysis, "waiting_time.csv")
@@ -28,10 +28,7 @@ def panel(ax, limit, ms, cols, pool, small=False):
     ax.set_yscale("log")
 
 
-for limit in LIMITS:
-    ms = group_ms(meta, limit)
-    if not ms:
-        continue
+for limit, ms in limits_with_runs(meta):
     cols = dict(zip(ms, colours(len(ms))))
     low = [m for m in ms if m > split]
     high = [m for m in ms if m <= split]
