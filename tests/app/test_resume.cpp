@@ -146,9 +146,10 @@ void check_case(const Case& c) {
       const std::string part = slurp(partial / f), whole = slurp(ref / f);
       EXPECT_EQ(whole.compare(0, part.size(), part), 0) << c.name << " kill " << k << ": " << f << " is not a prefix";
     }
-    if (kill.hook == Hook::brk)
+    if (kill.hook == Hook::brk) {
       EXPECT_EQ(rows(partial / "events.csv"), std::stoull(env.substr(env.find('=') + 1)) + 1)
           << c.name << ": every break until the kill is in events.csv";
+    }
     if (kill.hook == Hook::checkpoint) {
       EXPECT_TRUE(fs::exists(partial / "checkpoint.bin.tmp")) << "killed while writing the checkpoint";
       ASSERT_TRUE(fs::exists(partial / "checkpoint.bin")) << "the previous checkpoint stays";
