@@ -7,8 +7,9 @@
 Each LABEL=ANALYSIS_DIR is the output of `crackle analyze` for one bar size (the primary burst
 window); the table has one column per size, in the order given. --second adds one column from
 another analysis (the paper's window t_corr = 10 Δt) for the rows whose definition depends on the
-burst window. VERDICTS.json maps "ID quantity" (or "ID") to the verdict text of that row; rows
-without a verdict say so. Values whose fit is not a result (degenerate, failed) are in parentheses.
+burst window. Each row gets the rule's verdict (agrees or disagrees by two combined errors) for
+every size whose value has a bootstrap error, then the text that VERDICTS.json maps "ID quantity"
+(or "ID") to. Values whose fit is not a result (degenerate, failed) are in parentheses.
 
 @SCALING@ becomes the finite-size scaling of the cutoffs (beyond the paper): per (limit, m) and
 size, the mean largest burst per run <Δ_max> and the fitted burst-size cutoff b, and the exponent
@@ -232,10 +233,21 @@ def main(argv):
         row = f"| {vid} | {q.replace('|', chr(92) + '|')} | {paper} | " + " | ".join(cells)
         if second:
             row += " | " + (fmt(second[2].get(k)) if vid in WINDOW_IDS else "")
-        first = sizes[0][2].get(k)
-        auto = auto_verdict(first) if first else ""
+        # The rule's verdict for every size whose value has a bootstrap error (a size with one run
+        # per m has none: no verdict from it), then the hand-written one.
+        autos = []
+        for lab, _, rows, _ in sizes:
+            r = rows.get(k)
+            if r is None:
+                continue
+            e = r.get("error")
+            if lab != sizes[0][0] and not (isinstance(e, (int, float)) and math.isfinite(e)):
+                continue
+            auto = auto_verdict(r)
+            if auto:
+                autos.append(f"{lab}: {auto}")
         v = verdicts.get(f"{vid} {q}", verdicts.get(vid, ""))
-        row += " | " + "; ".join(x for x in (f"{sizes[0][0]}: {auto}" if auto else "", v) if x) + " |"
+        row += " | " + "; ".join(autos + ([v] if v else [])) + " |"
         lines.append(row.replace("\n", " "))
     ens = ["| size | limit | bar | N (mean) | runs | m | system |", "|---|---|---|---|---|---|---|"]
     for lab, a, _, _ in sizes:
