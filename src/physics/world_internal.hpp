@@ -1,5 +1,5 @@
-// Constants and helpers shared by the World's translation units (world_setup.cpp, world_step.cpp and
-// world_diagnostics.cpp). Internal to src/physics.
+// Constants and helpers shared by the World's translation units (world_setup.cpp, world_step.cpp,
+// world_diagnostics.cpp and world_statics.cpp). Internal to src/physics.
 #pragma once
 
 #include <algorithm>

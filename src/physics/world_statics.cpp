@@ -18,10 +18,11 @@
 #include <limits>
 
 #include "physics/fast_math.hpp"
+#include "physics/world_internal.hpp"
 
 namespace crackle::physics {
 namespace {
-using Clock = std::chrono::steady_clock;
+using world_detail::Clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 constexpr double kInf = std::numeric_limits<double>::infinity();
 }  // namespace
