@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace crackle::analysis {
@@ -25,43 +26,45 @@ std::size_t auto_window(std::size_t n_samples) {
   return 2 * half + 1;
 }
 
-ForcePeak force_peak(const std::vector<model::ForceSample>& samples, std::size_t w, ForceSignal signal) {
+ForcePeak force_peak(const std::vector<model::ForceSample>& samples, std::size_t w, ForceSignal signal, double drop) {
   if (samples.empty()) throw std::invalid_argument("force_peak: empty force series");
-  if (std::any_of(samples.begin(), samples.end(), [](const model::ForceSample& s) { return s.equilibrium; })) {
-    // Quasi-static driving: the loading curve is the sequence of equilibria (no ringing, so no
-    // smoothing); the avalanches' dynamic samples in between do not count (docs/model.md).
-    ForcePeak p;
-    bool first = true;
-    for (std::size_t i = 0; i < samples.size(); ++i) {
-      if (!samples[i].equilibrium) continue;
-      const double f = samples[i].f_elastic + (signal == ForceSignal::total ? samples[i].f_damping : 0.0);
-      if (first || f > p.force) {
-        p.index = i;
-        p.force = p.force_raw = f;
-        first = false;
-      }
-    }
-    p.t = samples[p.index].t;
-    p.step = samples[p.index].step;
-    p.deflection = samples[p.index].deflection;
-    p.window = 1;
-    return p;
-  }
+  if (!(drop > 0.0 && drop <= 1.0)) throw std::invalid_argument("force_peak: drop must lie in (0, 1]");
   std::vector<double> f(samples.size());
   for (std::size_t i = 0; i < samples.size(); ++i)
     f[i] = samples[i].f_elastic + (signal == ForceSignal::total ? samples[i].f_damping : 0.0);
-  if (w == 0) w = auto_window(samples.size());
-  if (w % 2 == 0) ++w;
-  const auto s = moving_average(f, w);
-  const auto it = std::max_element(s.begin(), s.end());  // first maximum
   ForcePeak p;
-  p.index = static_cast<std::size_t>(it - s.begin());
+  std::vector<double> cand;  // the candidate force of each sample, NaN where it is none
+  if (std::any_of(samples.begin(), samples.end(), [](const model::ForceSample& s) { return s.equilibrium; })) {
+    // Quasi-static driving: the loading curve is the sequence of equilibria (no ringing, so no
+    // smoothing); the avalanches' dynamic samples in between do not count (docs/model.md).
+    cand.assign(samples.size(), std::numeric_limits<double>::quiet_NaN());
+    for (std::size_t i = 0; i < samples.size(); ++i)
+      if (samples[i].equilibrium) cand[i] = f[i];
+    p.window = 1;
+  } else {
+    if (w == 0) w = auto_window(samples.size());
+    if (w % 2 == 0) ++w;
+    cand = moving_average(f, w);
+    p.window = w;
+  }
+  bool first = true;
+  for (std::size_t i = 0; i < cand.size(); ++i) {
+    if (std::isnan(cand[i])) continue;
+    if (drop < 1.0 && !first && p.force > 0.0 && cand[i] < (1.0 - drop) * p.force) p.dropped = true;
+    if (p.dropped) {
+      p.force_after = std::max(p.force_after, cand[i]);
+      continue;
+    }
+    if (first || cand[i] > p.force) {
+      p.index = i;
+      p.force = cand[i];
+      first = false;
+    }
+  }
+  p.force_raw = f[p.index];
   p.t = samples[p.index].t;
   p.step = samples[p.index].step;
-  p.force = *it;
-  p.force_raw = f[p.index];
   p.deflection = samples[p.index].deflection;
-  p.window = w;
   return p;
 }
 

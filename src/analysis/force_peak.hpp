@@ -30,14 +30,19 @@ struct ForcePeak {
   double force_raw = 0.0;     ///< raw F at the same sample
   double deflection = 0.0;
   std::size_t window = 1;     ///< the w used
+  bool dropped = false;       ///< the scan stopped at a drop of the force below (1 − drop) × its running maximum
+  double force_after = 0.0;   ///< largest candidate force after that drop (0 if none): a post-failure rise
 };
 
-/// Peak of the smoothed F(t). w = 0 means auto_window(n). The first maximum wins ties. A series
-/// with equilibrium samples (quasi-static driving) has its peak at the largest equilibrium force,
-/// unsmoothed (window 1): D(t_peak) then counts the breaks before the avalanche that starts there.
-/// Throws std::invalid_argument for an empty series.
+/// Peak of the constitutive curve: the largest candidate force before the first candidate below
+/// (1 − drop) × the largest candidate so far (the paper's "peak, where the force drops
+/// suddenly"; docs/model.md #32). The candidates are the smoothed F(t) (w = 0 means
+/// auto_window(n)), or, in a series with equilibrium samples (quasi-static driving), the
+/// equilibrium forces unsmoothed (window 1): D(t_peak) then counts the breaks before the
+/// avalanche that starts there. drop = 1 gives the largest force of the whole run. The first
+/// maximum wins ties. Throws std::invalid_argument for an empty series or a drop outside (0, 1].
 ForcePeak force_peak(const std::vector<model::ForceSample>& samples, std::size_t w = 0,
-                     ForceSignal signal = ForceSignal::elastic);
+                     ForceSignal signal = ForceSignal::elastic, double drop = 1.0);
 
 /// Damage at the peak: D = #{breaks with t ≤ t_peak} / N, with N the number of weak-line beams.
 double damage_at(const std::vector<model::BreakEvent>& events, double t_peak, std::size_t n_beams);

@@ -46,7 +46,7 @@ int cmd_analyze(AnalyzeOptions opt) {
   auto worker = [&] {
     for (std::size_t i = next++; i < dirs.size(); i = next++) {
       try {
-        runs[i] = pipeline::load_run(dirs[i], root, opt.pipe.curve_points, opt.pipe.t_corr);
+        runs[i] = pipeline::load_run(dirs[i], root, opt.pipe.curve_points, opt.pipe.t_corr, opt.pipe.peak_drop);
       } catch (const std::exception& e) {
         errors[i] = e.what();
       }
@@ -112,6 +112,11 @@ const RegisterCommand reg_analyze{
                       "burst correlation time [tau] for every run (0 = each run's analysis.t_corr or t_corr_steps x dt)")
            ->capture_default_str()
            ->check(CLI::Range(0.0, 1e9));
+       sub.add_option("--peak-drop", opt->pipe.peak_drop,
+                      "force peak of every run: the largest force before it first falls below (1 - X) x its maximum so far; "
+                      "1 = the largest force of the run (0 = each run's analysis.peak_drop; docs/model.md #32)")
+           ->capture_default_str()
+           ->check(CLI::Range(0.0, 1.0));
        sub.add_flag("--t-min-at-tcorr", opt->t_min_at_tcorr,
                     "fit waiting times from factor * t_corr, not from the mode of P(T) (default: the larger)");
        sub.add_option("-j,--threads", opt->pipe.threads, "threads (0 = all cores)")->capture_default_str();

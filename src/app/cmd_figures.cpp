@@ -142,7 +142,7 @@ int cmd_figures(const FiguresOptions& opt) {
     if (analysis == root) throw std::runtime_error("figures: --reanalyze needs the sweep folder, not an analysis folder");
     if (!opt.pipe.quiet) std::fprintf(stderr, "crackle figures: analysing %s first -> %s\n", root.c_str(), analysis.c_str());
     std::vector<pipeline::RunData> runs;
-    for (const auto& d : pipeline::find_run_dirs(root, analysis)) runs.push_back(pipeline::load_run(d, root, opt.pipe.curve_points, opt.pipe.t_corr));
+    for (const auto& d : pipeline::find_run_dirs(root, analysis)) runs.push_back(pipeline::load_run(d, root, opt.pipe.curve_points, opt.pipe.t_corr, opt.pipe.peak_drop));
     if (runs.empty()) throw std::runtime_error(fmt::format("{}: no analysis.json and no complete runs", root.string()));
     (void)pipeline::run_pipeline(runs, opt.pipe, analysis);
   }
@@ -223,6 +223,9 @@ const RegisterCommand reg_figures{
        sub.add_option("--t-corr", opt->pipe.t_corr, "burst correlation time [tau] for every run when analysing (0 = the runs' own)")
            ->capture_default_str()
            ->check(CLI::Range(0.0, 1e9));
+       sub.add_option("--peak-drop", opt->pipe.peak_drop,
+                      "force-peak drop rule for every run when analysing (0 = the runs' own analysis.peak_drop)")
+           ->check(CLI::Range(0.0, 1.0));
        sub.add_flag("-q,--quiet", opt->pipe.quiet, "less output");
        return std::function<int()>([opt] { return cmd_figures(*opt); });
      }}};

@@ -569,12 +569,13 @@ int cmd_run(const CommonOptions& opt_in, const std::string& resume) {
   }
   if (first_break > 0.0) j["start"] = {{"first_break_deflection", first_break}, {"start_deflection", def.plates.start_fraction * first_break}};
   if (force.size() > 2) {
-    const auto peak = analysis::force_peak(force, static_cast<std::size_t>(def.analysis.smooth_window));
+    const auto peak = analysis::force_peak(force, static_cast<std::size_t>(def.analysis.smooth_window), analysis::ForceSignal::elastic, def.analysis.peak_drop);
     j["peak_force"] = peak.force;
     j["peak_force_raw"] = peak.force_raw;
     j["peak_time"] = peak.t;
     j["peak_deflection"] = peak.deflection;
     j["smooth_window"] = peak.window;
+    if (peak.dropped) j["force_max_after_peak"] = peak.force_after;
     j["damage_at_peak"] = analysis::damage_at(world.events(), peak.t, world.breakable_count());
   }
   const auto e = world.energy();

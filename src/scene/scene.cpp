@@ -172,6 +172,7 @@ const std::vector<KeySpec>& key_specs() {
       spec("analysis", &S::analysis, "nucl_window_lo", &AnalysisDef::nucl_window_lo, "L_c", "l_nucl sampled while the crack length is above this", between(0, 1)),
       spec("analysis", &S::analysis, "nucl_window_hi", &AnalysisDef::nucl_window_hi, "L_c", "... and below this", between(0, 1)),
       spec("analysis", &S::analysis, "smooth_window", &AnalysisDef::smooth_window, "samples", "moving-average window for the force peak; 0 = automatic", at_least(0)),
+      spec("analysis", &S::analysis, "peak_drop", &AnalysisDef::peak_drop, "-", "the force peak (t_peak, F_peak, D at the peak) is the largest force before the force first falls below (1 - peak_drop) × its largest value so far: the paper's peak, where the force drops suddenly; a later rise (the broken halves jammed, or held by one overstretched beam) is not the bar's; 1 = the largest force of the whole run (docs/model.md #32)", Range{0.0, 1.0, true}),
   };
   return specs;
 }

@@ -167,6 +167,7 @@ struct AnalysisDef {
   double nucl_window_lo = 0.4;       ///< l_nucl sampled at crack length in [lo, hi] × L_c
   double nucl_window_hi = 0.6;
   std::int64_t smooth_window = 0;    ///< force samples in the peak-smoothing window; 0 = auto
+  double peak_drop = 0.5;            ///< the force peak is the largest force before the force first falls below (1 - this) × its maximum so far
 };
 
 struct SceneDef {
@@ -207,3 +208,4 @@ std::string to_toml(const SceneDef& def);
 std::string keys_markdown();
 
 }  // namespace crackle::scene
+

@@ -40,3 +40,55 @@ TEST(ForcePeak, SmoothingFindsTheTruePeakAndDamage) {
   std::vector<BreakEvent> e{test::ev(1, 100.0, 0), test::ev(2, 200.0, 1), test::ev(3, 300.0, 2), test::ev(4, 301.0, 3)};
   EXPECT_DOUBLE_EQ(damage_at(e, p.t, 10), 0.3);  // t ≤ t_peak counts
 }
+
+// Quasi-static series (docs/model.md #32): the equilibria rise to 0.4, an avalanche drops the force
+// to 0.1 (below half the peak), and the broken halves then carry a rising force up to 0.9. The
+// constitutive peak is the 0.4 before the drop; a dynamic sample that dips to 0 inside the
+// avalanche is not a candidate and does not end the scan.
+TEST(ForcePeak, ThePeakIsTheLargestForceBeforeTheFirstSuddenDrop) {
+  std::vector<ForceSample> f;
+  auto add = [&](double t, double v, bool eq) {
+    ForceSample s{static_cast<std::uint64_t>(t), t, 0.01 * t, v, 0.0};
+    s.equilibrium = eq;
+    f.push_back(s);
+  };
+  add(0, 0.0, true);
+  add(1, 0.2, true);
+  add(2, 0.4, true);
+  add(3, 0.0, false);  // ringing inside the avalanche
+  add(4, 0.3, true);   // a drop of 25 %: not sudden enough at drop = 0.5
+  add(5, 0.35, true);
+  add(6, 0.1, true);   // below 0.5 × 0.4: the peak was at t = 2
+  add(7, 0.5, true);
+  add(8, 0.9, true);
+  const auto p = force_peak(f, 0, ForceSignal::elastic, 0.5);
+  EXPECT_EQ(p.index, 2u);
+  EXPECT_DOUBLE_EQ(p.force, 0.4);
+  EXPECT_TRUE(p.dropped);
+  EXPECT_DOUBLE_EQ(p.force_after, 0.9);
+  // drop = 1: the largest equilibrium force of the run.
+  const auto all = force_peak(f, 0, ForceSignal::elastic, 1.0);
+  EXPECT_EQ(all.index, 8u);
+  EXPECT_FALSE(all.dropped);
+  // drop = 0.8: 0.1 ≥ 0.2 × 0.4, no drop counts, the largest force again.
+  EXPECT_EQ(force_peak(f, 0, ForceSignal::elastic, 0.8).index, 8u);
+  // drop = 0.2: the 25 % drop at t = 4 ends the scan.
+  EXPECT_EQ(force_peak(f, 0, ForceSignal::elastic, 0.2).index, 2u);
+  EXPECT_THROW(force_peak(f, 0, ForceSignal::elastic, 0.0), std::invalid_argument);
+  EXPECT_THROW(force_peak(f, 0, ForceSignal::elastic, 1.5), std::invalid_argument);
+}
+
+// The same rule on a dynamic (smoothed) series: a triangle to 1 at sample 100, a fall to 0.2 and a
+// second, higher rise to 2 (a post-failure jam).
+TEST(ForcePeak, TheDropRuleAppliesToTheSmoothedDynamicCurve) {
+  std::vector<ForceSample> f;
+  for (int i = 0; i <= 400; ++i) {
+    const double v = i <= 100 ? 0.01 * i : i <= 150 ? 1.0 - 0.016 * (i - 100) : 0.2 + 0.0072 * (i - 150);
+    f.push_back({static_cast<std::uint64_t>(i), 1.0 * i, 0.01 * i, v, 0.0});
+  }
+  const auto p = force_peak(f, 1, ForceSignal::elastic, 0.5);
+  EXPECT_EQ(p.index, 100u);
+  EXPECT_TRUE(p.dropped);
+  EXPECT_NEAR(p.force_after, 2.0, 1e-12);
+  EXPECT_EQ(force_peak(f, 1, ForceSignal::elastic, 1.0).index, 400u);
+}
