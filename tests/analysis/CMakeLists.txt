@@ -19,3 +19,4 @@ crackle_test(analysis_collapse_test LABEL unit
 target_link_libraries(analysis_collapse_test PRIVATE crackle_warnings)
 
 add_subdirectory(pipeline)
+add_subdirectory(fit)
