@@ -69,8 +69,9 @@ void print_table(const af::FitResult& r) {
     }
     std::string ps;
     for (const auto& e : m.params) ps += (ps.empty() ? "" : ", ") + e.name + " = " + pm(e);
-    std::printf("%-22s %14.3f %10.5f %6s  %s\n", af::family_label(m.family), m.log_likelihood, m.ks,
-                std::isfinite(m.p) ? fmt::format("{:.3f}", m.p).c_str() : "-", ps.c_str());
+    std::printf("%-22s %14.3f %10.5f %6s  %s%s\n", af::family_label(m.family), m.log_likelihood, m.ks,
+                std::isfinite(m.p) ? fmt::format("{:.3f}", m.p).c_str() : "-", ps.c_str(),
+                m.note.empty() ? "" : ("  [" + m.note + "]").c_str());
   }
   if (!r.comparisons.empty()) {
     std::printf("\nlikelihood ratios on the tail (R > 0 favours the first law; p small: the sign of R is significant)\n");
@@ -78,7 +79,7 @@ void print_table(const af::FitResult& r) {
     for (const auto& c : r.comparisons)
       std::printf("%-46s %12.4f %10.4f %8.4f  %s\n",
                   fmt::format("{} vs {}", af::family_label(c.a), af::family_label(c.b)).c_str(), c.R, c.normalized, c.p,
-                  c.nested ? "nested, chi2_1" : "Vuong");
+                  c.nested ? fmt::format("nested, chi2_{}", c.dof).c_str() : "Vuong");
   }
 }
 

@@ -14,6 +14,7 @@
 #include "analysis/histogram.hpp"
 #include "analysis/optimize.hpp"
 #include "analysis/random.hpp"
+#include "analysis/special.hpp"
 
 namespace crackle::analysis::fit {
 namespace {
@@ -164,6 +165,27 @@ double sd_of(const std::vector<double>& v) {
   return std::sqrt(s / static_cast<double>(v.size() - 1));
 }
 
+/// The optimiser's box (fit_family): a maximum on its edge means the law degenerates there.
+std::string bound_note(Family f, const std::vector<double>& p) {
+  switch (f) {
+    case Family::exp_cutoff:
+      if (std::abs(p[0]) > 19.9) return "alpha at its bound |alpha| = 20";
+      if (p[1] < 1e-80) return "lambda -> 0: the power law";
+      break;
+    case Family::stretched_cutoff:
+      if (p[2] > 49.0) return "delta at its bound 50: a sharp cutoff at b";
+      if (p[2] < 1.1e-3) return "delta at its bound 0.001";
+      if (std::abs(p[0]) > 19.9) return "tau at its bound |tau| = 20";
+      break;
+    case Family::lognormal:
+      if (std::abs(p[0]) > 9990.0 || p[1] > 2.1e4 || p[1] < 1e-6)
+        return "mu, sigma at their bounds: the lognormal degenerates (toward a power law when mu -> -inf)";
+      break;
+    default: break;
+  }
+  return "";
+}
+
 nlohmann::json jnum(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 }  // namespace
@@ -206,8 +228,12 @@ Comparison compare_models(const Model& a, const Model& b, const Tail& t, bool ne
   var /= t.n;
   c.R = R;
   c.normalized = var > 0.0 ? R / std::sqrt(t.n * var) : 0.0;
-  if (nested)
-    c.p = std::erfc(std::sqrt(std::abs(R)));
+  if (nested) {
+    // 2|R| ~ χ²_k, k = the difference in the number of parameters: p = Q(k/2, |R|) (k = 1: erfc √|R|).
+    const double k = std::abs(static_cast<double>(a.params().size()) - static_cast<double>(b.params().size()));
+    c.dof = static_cast<int>(std::max(k, 1.0));
+    c.p = gamma_q(0.5 * c.dof, std::abs(R));
+  }
   else
     c.p = var > 0.0 ? std::erfc(std::abs(R) / std::sqrt(2.0 * t.n * var)) : 1.0;
   return c;
@@ -395,6 +421,7 @@ FitResult fit_dataset(const Sample& sample, const FitOptions& opt) {
       for (std::size_t i = 0; i < names.size(); ++i) m.params.push_back({names[i], core.fits[k]->params()[i], kNaN});
       m.log_likelihood = core.fits[k]->log_likelihood(core.tail);
       m.ks = ks_distance(*core.fits[k], core.tail);
+      m.note = bound_note(m.family, core.fits[k]->params());
     } else {
       m.error = core.errors[k];
     }
@@ -543,6 +570,7 @@ nlohmann::json to_json(const FitResult& r) {
     mj["model"] = family_name(m.family);
     mj["ok"] = m.ok;
     if (!m.ok) mj["error"] = m.error;
+    if (!m.note.empty()) mj["note"] = m.note;
     json p = json::object();
     for (const auto& e : m.params) p[e.name] = {{"value", e.value}, {"sd", jnum(e.sd)}};
     mj["params"] = p;
@@ -558,7 +586,7 @@ nlohmann::json to_json(const FitResult& r) {
   json comps = json::array();
   for (const auto& c : r.comparisons)
     comps.push_back({{"model1", family_name(c.a)}, {"model2", family_name(c.b)}, {"R", c.R}, {"normalized_R", jnum(c.normalized)},
-                     {"p", jnum(c.p)}, {"test", c.nested ? "nested_chi2" : "vuong"}});
+                     {"p", jnum(c.p)}, {"test", c.nested ? "nested_chi2" : "vuong"}, {"dof", c.dof}});
   j["comparisons"] = comps;
   j["ks_scan"] = {{"xmin", r.scan_xmin}, {"ks", r.scan_ks}};
   return j;

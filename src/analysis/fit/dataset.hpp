@@ -48,6 +48,7 @@ struct ModelResult {
   Family family = Family::power_law;
   bool ok = false;
   std::string error;           ///< why the fit failed (ok = false)
+  std::string note;            ///< a parameter on the optimiser's bound (the law degenerates)
   std::vector<Estimate> params;
   double log_likelihood = 0.0;
   double ks = 0.0;             ///< KS distance on the tail (conventions in docs/fit.md)
@@ -60,8 +61,9 @@ struct Comparison {
   Family a = Family::power_law, b = Family::power_law;
   double R = 0.0;           ///< Σ ln p_a − ln p_b (> 0 favours a)
   double normalized = 0.0;  ///< R/(√n σ)
-  double p = 0.0;           ///< nested: erfc(√|R|); otherwise Vuong: erfc(|R|/√(2nσ²))
+  double p = 0.0;           ///< nested: Q(k/2, |R|); otherwise Vuong: erfc(|R|/√(2nσ²))
   bool nested = false;
+  int dof = 0;              ///< nested: the number of extra parameters k
 };
 
 struct FitResult {

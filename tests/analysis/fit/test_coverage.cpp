@@ -55,17 +55,18 @@ std::vector<int> coverage(const Case& c, std::uint64_t seed) {
 }  // namespace
 
 TEST(FitCoverage, DiscretePowerLawWithKsXmin) {
-  for (const int h : coverage({Family::power_law, true, std::nullopt, {2.5}, 600, 40}, 1)) EXPECT_GE(h, 90);
+  for (const int h : coverage({Family::power_law, true, std::nullopt, {2.5}, 600, 40}, 1)) EXPECT_GE(h, 90) << "replicates of 100 within 2 bootstrap sd";
 }
 
 TEST(FitCoverage, ContinuousPowerLawWithKsXmin) {
-  for (const int h : coverage({Family::power_law, false, std::nullopt, {2.2}, 600, 40}, 2)) EXPECT_GE(h, 90);
+  for (const int h : coverage({Family::power_law, false, std::nullopt, {2.2}, 600, 40}, 2)) EXPECT_GE(h, 90) << "replicates of 100 within 2 bootstrap sd";
 }
 
 TEST(FitCoverage, DiscretePowerLawWithExponentialCutoff) {
-  for (const int h : coverage({Family::exp_cutoff, true, 1.0, {1.5, 0.01}, 1500, 30}, 3)) EXPECT_GE(h, 90);
+  for (const int h : coverage({Family::exp_cutoff, true, 1.0, {1.5, 0.01}, 1500, 30}, 3)) EXPECT_GE(h, 90) << "replicates of 100 within 2 bootstrap sd";
 }
 
 TEST(FitCoverage, ContinuousPowerLawWithExponentialCutoff) {
-  for (const int h : coverage({Family::exp_cutoff, false, 1.0, {1.6, 0.02}, 1500, 30}, 4)) EXPECT_GE(h, 90);
+  for (const int h : coverage({Family::exp_cutoff, false, 1.0, {1.6, 0.02}, 1500, 30}, 4)) EXPECT_GE(h, 90) << "replicates of 100 within 2 bootstrap sd";
 }
+

@@ -166,10 +166,12 @@ TEST(FitDataset, BoundedSupportGivesAnalyzesFits) {
   const CutoffFit c = fit_cutoff_int(xi, 1, 300);
   const auto& st = r.models[2];
   ASSERT_EQ(st.family, Family::stretched_cutoff);
-  EXPECT_NEAR(st.params[0].value, c.tau, 1e-9);
-  EXPECT_NEAR(st.params[1].value, c.b, 1e-9 * c.b);
-  EXPECT_NEAR(st.params[2].value, c.delta, 1e-9);
-  EXPECT_NEAR(st.log_likelihood, c.log_likelihood, 1e-8 * std::abs(c.log_likelihood));
+  // The same optimiser on the same counts; only the order of summing Σ ln x differs (sorted here,
+  // run order there), which moves Nelder–Mead's stopping point on the flat optimum by ~1e−8.
+  EXPECT_NEAR(st.params[0].value, c.tau, 1e-6);
+  EXPECT_NEAR(st.params[1].value, c.b, 1e-6 * c.b);
+  EXPECT_NEAR(st.params[2].value, c.delta, 1e-6);
+  EXPECT_NEAR(st.log_likelihood, c.log_likelihood, 1e-12 * std::abs(c.log_likelihood));
   EXPECT_NEAR(r.models[0].params[0].value, fit_bounded_powerlaw(xi, 1, 300).alpha, 1e-9);
   // Within its errors the law that made the data is found.
   EXPECT_NEAR(st.params[0].value, 1.3, 4.0 * c.se_tau);

@@ -126,3 +126,22 @@ TEST_F(FitVsPlfit, BlackoutsPValue) {
   const double sd = std::sqrt(o.p * (1.0 - o.p) * (1.0 / 400.0 + 1.0 / 2500.0));
   EXPECT_NEAR(p, o.p, 3.0 * sd) << "plfit p = " << o.p;
 }
+
+TEST_F(FitVsPlfit, DiscretePValues) {
+  // words and terrorism: plfit -p exact with -e 0.03 (278 replicates) against ours with B = 200.
+  for (const char* rel : {"clauset2009/words.txt", "clauset2009/terrorism.txt"}) {
+    const std::string path = find_ref(rel);
+    const PlfitOut o = run_plfit(path, "-p exact -e 0.03 -s 42");
+    ASSERT_TRUE(std::isfinite(o.p)) << rel;
+    FitOptions opt;
+    opt.discrete = true;
+    opt.bootstrap = 0;
+    opt.gof = 200;
+    opt.seed = 8;
+    opt.models = {Family::power_law};
+    const FitResult r = fit_dataset(read_sample(path), opt);
+    const double p = r.models.front().p;
+    const double sd = std::sqrt(o.p * (1.0 - o.p) * (1.0 / 200.0 + 1.0 / 278.0));
+    EXPECT_NEAR(p, o.p, 3.0 * sd) << rel << ": plfit p = " << o.p;
+  }
+}

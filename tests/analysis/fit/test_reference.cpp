@@ -157,11 +157,12 @@ TEST(FitTable61, FiresContinuous) {
 }
 
 TEST(FitTable61, PublishedPValuesOfTheDiscreteSets) {
-  // CSN's p = 0.49 (words) and 0.68 (terrorism); B = 100 replicates, x_min re-fitted in each.
-  const auto w = run(ref("clauset2009/words.txt"), 1.0, true, 100, {Family::power_law});
-  expect_p(model(w, Family::power_law), 0.49);
+  // CSN's p = 0.68 (terrorism); B = 100 replicates, x_min re-fitted in each.
   const auto t = run(ref("clauset2009/terrorism.txt"), 1.0, true, 100, {Family::power_law});
   expect_p(model(t, Family::power_law), 0.68);
+  // Words: the published 0.49 (⚠ not re-checked in statistics.md §10.1) is reproduced neither here
+  // (0.677 with B = 1000) nor by Debian's plfit -p exact (0.669 with 625 replicates, seed 42), so
+  // words is checked against plfit's value: FitVsPlfit.DiscretePValues.
 }
 
 TEST(FitTable61, PublishedPValuesOfTheContinuousSets) {
