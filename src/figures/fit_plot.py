@@ -34,8 +34,10 @@ def main():
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10.0, 4.2))
     x, p = positive(d["ccdf"]["x"], d["ccdf"]["p"])
     a1.plot(x, p, ".", color="0.35", ms=2.5, label="data")
+    lim1 = (0.2 * min(p), 3.0 * max(p)) if p else None
     x, p = positive(d["density"]["x"], d["density"]["p"])
     a2.plot(x, p, "o", color="0.35", ms=3.5, mfc="none", label="data (log bins)")
+    lim2 = (0.2 * min(p), 3.0 * max(p)) if p else None
     for m in d["models"]:
         colour, ls = STYLE.get(m["model"], ("k", "-"))
         x, p = positive(m["ccdf"]["x"], m["ccdf"]["p"])
@@ -47,6 +49,11 @@ def main():
         a.set_yscale("log")
         a.axvline(d["xmin"], color="0.6", lw=0.8, ls=":")
         a.set_xlabel("x")
+    # Keep the data's range in view: a law that falls off (the exponential) is cut at the bottom.
+    if lim1:
+        a1.set_ylim(*lim1)
+    if lim2:
+        a2.set_ylim(*lim2)
     a1.set_ylabel("P(X ≥ x)")
     a2.set_ylabel("p(x)" + (" (bin-averaged pmf)" if d["discrete"] else " (bin-averaged pdf)"))
     a1.set_title("CCDF; x_min = %g" % d["xmin"], fontsize=9)

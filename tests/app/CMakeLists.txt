@@ -21,3 +21,6 @@ crackle_command_test(app_physics_checks_test LABEL physics SOURCES test_physics_
 # crackle render DIR: the VTU read-back (io::read_snapshot) and the command end to end.
 crackle_command_test(test_render_cli LABEL scene SOURCES test_render_cli.cpp
   LIBS crackle_io crackle_render crackle_model crackle_scene VTK::IOImage VTK::CommonDataModel)
+# crackle fit FILE (issue 22): table, JSON, plot, bad input, and agreement with crackle analyze.
+crackle_command_test(app_fit_test LABEL unit SOURCES test_fit_cli.cpp
+  LIBS crackle_analysis crackle_scene nlohmann_json::nlohmann_json fmt::fmt)

@@ -124,11 +124,12 @@ struct Core {
   std::array<std::string, 5> errors;
 };
 
-Core run_core(const std::vector<double>& x, bool discrete, std::optional<double> fixed_xmin, double xmax,
+/// fixed_xmin NaN: Clauset's KS scan.
+Core run_core(const std::vector<double>& x, bool discrete, double fixed_xmin, double xmax,
               std::size_t min_tail, const std::array<bool, 5>& want, ScanOut* scan = nullptr) {
   Core c;
-  if (fixed_xmin) {
-    c.xmin = *fixed_xmin;
+  if (!std::isnan(fixed_xmin)) {
+    c.xmin = fixed_xmin;
   } else {
     ScanOut so = scan_xmin(x, discrete, xmax, min_tail, scan != nullptr);
     c.xmin = so.xmin;
@@ -399,7 +400,7 @@ FitResult fit_dataset(const Sample& sample, const FitOptions& opt) {
   ScanOut scan;
   Core core;
   try {
-    core = run_core(x, r.discrete, opt.xmin, xmax, opt.min_tail, want, r.xmin_auto ? &scan : nullptr);
+    core = run_core(x, r.discrete, opt.xmin.value_or(kNaN), xmax, opt.min_tail, want, r.xmin_auto ? &scan : nullptr);
   } catch (const std::invalid_argument& e) {
     throw InputError(fmt::format("{}: too few points for an x_min: no candidate keeps {} values above it ({} values, {})", where,
                                  opt.min_tail, x.size(), e.what()));
@@ -442,7 +443,7 @@ FitResult fit_dataset(const Sample& sample, const FitOptions& opt) {
       std::vector<double> y(x.size());
       for (auto& v : y) v = x[rng.index(x.size())];
       try {
-        const Core c = run_core(y, r.discrete, opt.xmin, xmax, opt.min_tail, want);
+        const Core c = run_core(y, r.discrete, opt.xmin.value_or(kNaN), xmax, opt.min_tail, want);
         Rep& rp = reps[b];
         rp.ok = true;
         rp.xmin = c.xmin;
@@ -503,7 +504,10 @@ FitResult fit_dataset(const Sample& sample, const FitOptions& opt) {
       parallel_for(opt.gof, opt.threads, [&](std::size_t b) {
         Rng rng(opt.seed, (std::uint64_t{2 + k} << 32) + b);
         std::vector<double> y;
-        if (opt.xmin) {
+        // The power law: Clauset's semi-parametric bootstrap (x_min re-chosen by the KS scan).
+        // Every other law is judged on the tail that the power law's x_min defines, so its
+        // replicates keep that x_min (plfit's fixed-x_min branch): n_tail draws, parameters re-fitted.
+        if (opt.xmin || m.family != Family::power_law) {
           y.resize(static_cast<std::size_t>(core.tail.n));
           for (auto& v : y) v = (*sampler)(rng);
         } else {
@@ -511,7 +515,8 @@ FitResult fit_dataset(const Sample& sample, const FitOptions& opt) {
           for (auto& v : y) v = (below.empty() || rng.uniform() < q) ? (*sampler)(rng) : below[rng.index(below.size())];
         }
         try {
-          const Core c = run_core(y, r.discrete, opt.xmin, xmax, opt.min_tail, only);
+          const double fixed = (opt.xmin || m.family != Family::power_law) ? core.xmin : kNaN;
+          const Core c = run_core(y, r.discrete, fixed, xmax, opt.min_tail, only);
           if (c.fits[k]) D[b] = ks_distance(*c.fits[k], c.tail);
         } catch (const std::exception&) {
         }

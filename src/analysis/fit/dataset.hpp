@@ -4,9 +4,11 @@
 //  2. The five laws of models.hpp by maximum likelihood on the same tail [x_min, x_max].
 //  3. Errors: a nonparametric bootstrap over the data (B replicates), each re-running step 1 and 2:
 //     the standard deviation of every parameter, of x_min and of n_tail.
-//  4. Goodness of fit per law: Clauset's semi-parametric bootstrap (each value drawn from the
-//     fitted law with probability n_tail/n, else resampled from the data below x_min; x_min and
-//     the law re-fitted in every replicate), p = #{D_b ≥ D}/B.
+//  4. Goodness of fit per law, p = #{D_b ≥ D}/B. The power law: Clauset's semi-parametric
+//     bootstrap (each value drawn from the fitted law with probability n_tail/n, else resampled
+//     from the data below x_min; x_min and α re-fitted in every replicate). The other laws are
+//     judged on the tail that x_min defines: n_tail draws from the fitted law on [x_min, x_max],
+//     its parameters re-fitted at that x_min (Clauset's procedure with x_min fixed).
 //  5. Likelihood ratios between every pair of laws on that tail: R, Vuong's normalised ratio
 //     R/(√n σ) and its two-sided p = erfc(|R|/√(2nσ²)); for nested pairs p = erfc(√|R|) (χ²₁).
 // Deterministic: replicate b of each kind draws from its own PCG stream (seed, kind·2^32 + b), so
