@@ -123,7 +123,7 @@ TEST(FitCli, BurstSizesOfARunGiveAnalyzesNumbers) {
   // only the summation order differs, ~1e−8).
   const auto d = crackle::test::fresh_dir("crackle_fit_", "analyze");
   crackle::test::SynthSpec s;
-  s.N = 2500;
+  s.N = 1000;
   s.b = 12.0;
   crackle::test::make_synthetic_run(d / "runs" / "m=2" / "seed=1", s);
   auto r = run_crackle("analyze " + (d / "runs").string() + " -o " + (d / "an").string() + " -B 0 -q");

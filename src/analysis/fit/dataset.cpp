@@ -21,8 +21,11 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-/// Direct sums of the existing bounded fits (fit_bounded_powerlaw, fit_cutoff_int) up to this range.
-constexpr double kDirectRange = 1e5;
+/// Bounded discrete supports up to this many integers use the existing fits (fit_bounded_powerlaw,
+/// fit_cutoff_int: direct sums over the support, the estimators of `crackle analyze`, whose weak
+/// line has N = 200 beams at the paper's size); longer ones the generic fit with Euler–Maclaurin
+/// sums (models.hpp), the same likelihood at a fraction of the cost.
+constexpr double kDirectRange = 1000.0;
 
 std::vector<std::int64_t> to_int(const std::vector<double>& x) {
   std::vector<std::int64_t> out;
@@ -185,6 +188,22 @@ std::string bound_note(Family f, const std::vector<double>& p) {
     default: break;
   }
   return "";
+}
+
+/// The q-quantile (linear interpolation between order statistics); NaN for fewer than 2 values.
+double quantile(std::vector<double> v, double q) {
+  if (v.size() < 2) return kNaN;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto i = static_cast<std::size_t>(pos);
+  const double f = pos - static_cast<double>(i);
+  return i + 1 < v.size() ? v[i] * (1.0 - f) + v[i + 1] * f : v[i];
+}
+
+void set_spread(Estimate& e, const std::vector<double>& v) {
+  e.sd = sd_of(v);
+  e.p16 = quantile(v, 0.16);
+  e.p84 = quantile(v, 0.84);
 }
 
 nlohmann::json jnum(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
@@ -407,8 +426,8 @@ FitResult fit_dataset(const Sample& sample, const FitOptions& opt) {
   }
   r.scan_xmin = std::move(scan.cx);
   r.scan_ks = std::move(scan.cks);
-  r.xmin = {"xmin", core.xmin, kNaN};
-  r.n_tail = {"n_tail", core.tail.n, kNaN};
+  r.xmin = {"xmin", core.xmin, kNaN, kNaN, kNaN};
+  r.n_tail = {"n_tail", core.tail.n, kNaN, kNaN, kNaN};
   r.tail_max = core.tail.v.empty() ? kNaN : core.tail.v.back();
 
   for (std::size_t k = 0; k < kFamilies.size(); ++k) {
@@ -419,7 +438,7 @@ FitResult fit_dataset(const Sample& sample, const FitOptions& opt) {
     if (core.fits[k]) {
       m.ok = true;
       const auto names = param_names(m.family);
-      for (std::size_t i = 0; i < names.size(); ++i) m.params.push_back({names[i], core.fits[k]->params()[i], kNaN});
+      for (std::size_t i = 0; i < names.size(); ++i) m.params.push_back({names[i], core.fits[k]->params()[i], kNaN, kNaN, kNaN});
       m.log_likelihood = core.fits[k]->log_likelihood(core.tail);
       m.ks = ks_distance(*core.fits[k], core.tail);
       m.note = bound_note(m.family, core.fits[k]->params());
@@ -461,19 +480,15 @@ FitResult fit_dataset(const Sample& sample, const FitOptions& opt) {
       } else {
         ++r.boot_failed;
       }
-    if (r.xmin_auto) {
-      r.xmin.sd = sd_of(xm);
-      r.n_tail.sd = sd_of(nt);
-    } else {
-      r.n_tail.sd = sd_of(nt);
-    }
+    if (r.xmin_auto) set_spread(r.xmin, xm);
+    set_spread(r.n_tail, nt);
     for (auto& m : r.models) {
       const std::size_t k = family_index(m.family);
       for (std::size_t i = 0; i < m.params.size(); ++i) {
         std::vector<double> v;
         for (const auto& rp : reps)
           if (rp.ok && rp.p[k]) v.push_back((*rp.p[k])[i]);
-        m.params[i].sd = sd_of(v);
+        set_spread(m.params[i], v);
       }
       for (const auto& rp : reps)
         if (!rp.ok || !rp.p[k]) ++m.boot_failed;
@@ -562,8 +577,12 @@ nlohmann::json to_json(const FitResult& r) {
   j["scale"] = r.scale;
   j["discrete"] = r.discrete;
   j["discrete_detected"] = r.discrete_auto;
-  j["xmin"] = {{"value", r.xmin.value}, {"sd", jnum(r.xmin.sd)}, {"method", r.xmin_auto ? "ks_scan" : "fixed"}};
-  j["n_tail"] = {{"value", r.n_tail.value}, {"sd", jnum(r.n_tail.sd)}};
+  auto est = [](const Estimate& e) {
+    return json{{"value", e.value}, {"sd", jnum(e.sd)}, {"p16", jnum(e.p16)}, {"p84", jnum(e.p84)}};
+  };
+  j["xmin"] = est(r.xmin);
+  j["xmin"]["method"] = r.xmin_auto ? "ks_scan" : "fixed";
+  j["n_tail"] = est(r.n_tail);
   j["xmax"] = jnum(r.xmax);
   j["tail_max"] = jnum(r.tail_max);
   j["bootstrap"] = {{"B", r.bootstrap}, {"failed", r.boot_failed}};
@@ -577,7 +596,7 @@ nlohmann::json to_json(const FitResult& r) {
     if (!m.ok) mj["error"] = m.error;
     if (!m.note.empty()) mj["note"] = m.note;
     json p = json::object();
-    for (const auto& e : m.params) p[e.name] = {{"value", e.value}, {"sd", jnum(e.sd)}};
+    for (const auto& e : m.params) p[e.name] = est(e);
     mj["params"] = p;
     mj["log_likelihood"] = m.ok ? jnum(m.log_likelihood) : json(nullptr);
     mj["ks"] = m.ok ? jnum(m.ks) : json(nullptr);

@@ -44,6 +44,7 @@ struct FitOptions {
 struct Estimate {
   std::string name;
   double value = 0.0, sd = 0.0;  ///< sd: bootstrap standard deviation (NaN without bootstrap)
+  double p16 = 0.0, p84 = 0.0;   ///< the bootstrap's 16th and 84th percentiles (robust when skewed)
 };
 
 struct ModelResult {

@@ -175,6 +175,24 @@ TEST(FitDataset, BoundedSupportGivesAnalyzesFits) {
   EXPECT_NEAR(r.models[0].params[0].value, fit_bounded_powerlaw(xi, 1, 300).alpha, 1e-9);
   // Within its errors the law that made the data is found.
   EXPECT_NEAR(st.params[0].value, 1.3, 4.0 * c.se_tau);
+  // A support longer than 1000 integers takes the generic fit (Euler–Maclaurin sums): the same
+  // maximum of the same likelihood, up to the optimisers' tolerances.
+  std::vector<double> w2;
+  for (int k = 1; k <= 3000; ++k) w2.push_back(std::pow(k, -1.4) * std::exp(-std::pow(k / 200.0, 0.8)));
+  const DiscreteSampler ds2(1, w2);
+  std::vector<double> x2(3000);
+  for (auto& v : x2) v = static_cast<double>(ds2(rng));
+  o.xmax = 3000.0;
+  const auto r2 = fit_dataset(as_sample(x2), o);
+  const CutoffFit c2 = fit_cutoff_int(std::vector<std::int64_t>(x2.begin(), x2.end()), 1, 3000);
+  EXPECT_NEAR(r2.models[2].log_likelihood, c2.log_likelihood, 1e-6 * std::abs(c2.log_likelihood));
+  EXPECT_NEAR(r2.models[2].params[0].value, c2.tau, 1e-3);
+  EXPECT_NEAR(r2.models[2].params[1].value, c2.b, 1e-3 * c2.b);
+  EXPECT_NEAR(r2.models[2].params[2].value, c2.delta, 1e-3);
+  const CutoffFit t2 = fit_cutoff_int(std::vector<std::int64_t>(x2.begin(), x2.end()), 1, 3000, 1.0);
+  EXPECT_NEAR(r2.models[1].log_likelihood, t2.log_likelihood, 1e-6 * std::abs(t2.log_likelihood));
+  EXPECT_NEAR(r2.models[0].params[0].value, fit_bounded_powerlaw(std::vector<std::int64_t>(x2.begin(), x2.end()), 1, 3000).alpha, 1e-7);
+  o.xmax = 300.0;
   // Bounded support with x_min from the scan: the truncated power law's KS at each candidate.
   o.xmin.reset();
   const auto s = fit_dataset(as_sample(x), o);

@@ -173,6 +173,14 @@ TEST(FitTable61, PublishedPValuesOfTheContinuousSets) {
   expect_p(model(f, Family::power_law), 1.00);
 }
 
+TEST(FitTable61, PublishedPValueOfFires) {
+  // CSN's p = 0.05 (plfit -p exact -e 0.05 -s 42 gives 0.02); B = 100 replicates of 2·10⁵ values.
+  const std::string f = shared_ref("clauset2009/fires.txt");
+  if (!std::filesystem::exists(f)) GTEST_SKIP() << f << " absent";
+  const auto r = run(f, 1.0, false, 100, {Family::power_law});
+  expect_p(model(r, Family::power_law), 0.05);
+}
+
 TEST(FitPlfitData, SyntheticAndNetworkFiles) {
   // §10.2 recomputed values; the network files contain zeros, which lie below x_min.
   auto r = run(ref("plfit/discrete_data.txt"), 1.0, std::nullopt, 0, {Family::power_law});
