@@ -43,25 +43,32 @@ std::string num(double v, int prec = 6) {
 }
 
 std::string pm(const af::Estimate& e, int prec = 6) {
-  return std::isfinite(e.sd) ? fmt::format("{} +- {}", num(e.value, prec), num(e.sd, 2)) : num(e.value, prec);
+  return std::isfinite(e.sd) ? fmt::format("{} +- {}", num(e.value, prec), num(e.sd, 2))
+                             : num(e.value, prec);
 }
 
 void print_table(const af::FitResult& r) {
-  std::printf("crackle fit %s%s: %zu values%s, %s%s\n", r.source.c_str(),
-              r.column.empty() ? "" : fmt::format(" [column {}]", r.column).c_str(), r.n,
-              r.n_above_xmax ? fmt::format(" ({} above x_max dropped)", r.n_above_xmax).c_str() : "",
-              r.discrete ? "discrete" : "continuous",
-              r.discrete_auto ? (r.discrete ? " (detected: every value is an integer; --continuous to override)"
-                                            : " (detected: not every value is an integer)")
-                              : " (as asked)");
+  std::printf(
+      "crackle fit %s%s: %zu values%s, %s%s\n", r.source.c_str(),
+      r.column.empty() ? "" : fmt::format(" [column {}]", r.column).c_str(), r.n,
+      r.n_above_xmax ? fmt::format(" ({} above x_max dropped)", r.n_above_xmax).c_str() : "",
+      r.discrete ? "discrete" : "continuous",
+      r.discrete_auto
+          ? (r.discrete ? " (detected: every value is an integer; --continuous to override)"
+                        : " (detected: not every value is an integer)")
+          : " (as asked)");
   if (r.scale != 1.0) std::printf("values scaled by %s\n", num(r.scale).c_str());
   std::printf("x_min = %s (%s), n_tail = %s, largest value %s%s\n", pm(r.xmin).c_str(),
-              r.xmin_auto ? "Clauset's KS scan" : "fixed", pm(r.n_tail).c_str(), num(r.tail_max).c_str(),
+              r.xmin_auto ? "Clauset's KS scan" : "fixed", pm(r.n_tail).c_str(),
+              num(r.tail_max).c_str(),
               std::isfinite(r.xmax) ? fmt::format(", x_max = {}", num(r.xmax)).c_str() : "");
-  std::printf("errors: bootstrap over the data, B = %zu%s; p: semi-parametric bootstrap, %zu replicates per law "
-              "(p <= 0.1 rules the law out)\n\n",
-              r.bootstrap, r.boot_failed ? fmt::format(" ({} failed)", r.boot_failed).c_str() : "", r.gof);
-  std::printf("%-22s %14s %10s %6s  %s\n", "model", "log L", "KS D", "p", "parameters (+- bootstrap sd)");
+  std::printf(
+      "errors: bootstrap over the data, B = %zu%s; p: semi-parametric bootstrap, %zu replicates "
+      "per law "
+      "(p <= 0.1 rules the law out)\n\n",
+      r.bootstrap, r.boot_failed ? fmt::format(" ({} failed)", r.boot_failed).c_str() : "", r.gof);
+  std::printf("%-22s %14s %10s %6s  %s\n", "model", "log L", "KS D", "p",
+              "parameters (+- bootstrap sd)");
   for (const auto& m : r.models) {
     if (!m.ok) {
       std::printf("%-22s %s\n", af::family_label(m.family), ("not fitted: " + m.error).c_str());
@@ -69,16 +76,19 @@ void print_table(const af::FitResult& r) {
     }
     std::string ps;
     for (const auto& e : m.params) ps += (ps.empty() ? "" : ", ") + e.name + " = " + pm(e);
-    std::printf("%-22s %14.3f %10.5f %6s  %s%s\n", af::family_label(m.family), m.log_likelihood, m.ks,
-                std::isfinite(m.p) ? fmt::format("{:.3f}", m.p).c_str() : "-", ps.c_str(),
+    std::printf("%-22s %14.3f %10.5f %6s  %s%s\n", af::family_label(m.family), m.log_likelihood,
+                m.ks, std::isfinite(m.p) ? fmt::format("{:.3f}", m.p).c_str() : "-", ps.c_str(),
                 m.note.empty() ? "" : ("  [" + m.note + "]").c_str());
   }
   if (!r.comparisons.empty()) {
-    std::printf("\nlikelihood ratios on the tail (R > 0 favours the first law; p small: the sign of R is significant)\n");
+    std::printf(
+        "\nlikelihood ratios on the tail (R > 0 favours the first law; p small: the sign of R is "
+        "significant)\n");
     std::printf("%-46s %12s %10s %8s  %s\n", "", "R", "R/(√n σ)", "p", "test");
     for (const auto& c : r.comparisons)
       std::printf("%-46s %12.4f %10.4f %8.4f  %s\n",
-                  fmt::format("{} vs {}", af::family_label(c.a), af::family_label(c.b)).c_str(), c.R, c.normalized, c.p,
+                  fmt::format("{} vs {}", af::family_label(c.a), af::family_label(c.b)).c_str(),
+                  c.R, c.normalized, c.p,
                   c.nested ? fmt::format("nested, chi2_{}", c.dof).c_str() : "Vuong");
   }
 }
@@ -95,7 +105,8 @@ int draw_plot(const FitCmdOptions& opt, const af::Sample& s, const af::FitResult
     const char* e = std::getenv("CRACKLE_PYTHON");
     python = (e && *e) ? e : "/usr/bin/python3";
   }
-  std::vector<std::string> args{python, (scripts / "fit_plot.py").string(), data.string(), out.string()};
+  std::vector<std::string> args{python, (scripts / "fit_plot.py").string(), data.string(),
+                                out.string()};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -116,8 +127,11 @@ int draw_plot(const FitCmdOptions& opt, const af::Sample& s, const af::FitResult
   msg << std::ifstream(err).rdbuf();
   fs::remove_all(dir);
   if (rc != 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    std::fprintf(stderr, "crackle fit: error: --plot %s: %s failed (it needs matplotlib and numpy; --python to choose another):\n%s\n",
-                 opt.plot.c_str(), python.c_str(), rc != 0 ? "could not start it" : msg.str().c_str());
+    std::fprintf(stderr,
+                 "crackle fit: error: --plot %s: %s failed (it needs matplotlib and numpy; "
+                 "--python to choose another):\n%s\n",
+                 opt.plot.c_str(), python.c_str(),
+                 rc != 0 ? "could not start it" : msg.str().c_str());
     return 1;
   }
   if (!opt.quiet) std::fprintf(stderr, "crackle fit: plot written to %s\n", opt.plot.c_str());
@@ -139,17 +153,23 @@ int cmd_fit(const FitCmdOptions& opt) {
         throw af::InputError("--xmin " + opt.xmin + ": expected 'auto' or a positive number");
       fo.xmin = v;
     }
-    if (opt.xmax && !(*opt.xmax > 0.0)) throw af::InputError(fmt::format("--xmax {}: expected a positive number", *opt.xmax));
-    if (opt.bootstrap < 0) throw af::InputError(fmt::format("-B {}: expected 0 or more replicates", opt.bootstrap));
+    if (opt.xmax && !(*opt.xmax > 0.0))
+      throw af::InputError(fmt::format("--xmax {}: expected a positive number", *opt.xmax));
+    if (opt.bootstrap < 0)
+      throw af::InputError(fmt::format("-B {}: expected 0 or more replicates", opt.bootstrap));
     fo.bootstrap = static_cast<std::size_t>(opt.bootstrap);
     fo.gof = opt.gof < 0 ? fo.bootstrap : static_cast<std::size_t>(opt.gof);
     if (!opt.plot.empty()) {
       const std::string ext = fs::path(opt.plot).extension().string();
-      if (ext != ".png" && ext != ".pdf") throw af::InputError("--plot " + opt.plot + ": expected a file name ending in .png or .pdf");
+      if (ext != ".png" && ext != ".pdf")
+        throw af::InputError("--plot " + opt.plot +
+                             ": expected a file name ending in .png or .pdf");
     }
     const af::Sample s = af::read_sample(opt.file, opt.column);
     if (!opt.quiet && !opt.json)
-      std::fprintf(stderr, "crackle fit: %zu values read from %s; fitting with B = %zu, %zu p-value replicates per law ...\n",
+      std::fprintf(stderr,
+                   "crackle fit: %zu values read from %s; fitting with B = %zu, %zu p-value "
+                   "replicates per law ...\n",
                    s.x.size(), opt.file.c_str(), fo.bootstrap, fo.gof);
     const af::FitResult r = af::fit_dataset(s, fo);
     if (opt.json) {
@@ -166,27 +186,46 @@ int cmd_fit(const FitCmdOptions& opt) {
 }
 
 const RegisterCommand reg_fit{
-    {"fit", "fit power law, cutoffs, lognormal and exponential to any data set (Clauset's method, bootstrap, LR tests)", 45,
-     [](CLI::App& sub) {
+    {"fit",
+     "fit power law, cutoffs, lognormal and exponential to any data set (Clauset's method, "
+     "bootstrap, LR tests)",
+     45, [](CLI::App& sub) {
        auto opt = std::make_shared<FitCmdOptions>();
-       sub.add_option("file", opt->file, "data: one number per line, or a CSV/table with --column")->required();
-       sub.add_option("--column", opt->column, "the column to fit: its header name or its number K (1 = first)");
-       auto* d = sub.add_flag("--discrete", opt->discrete, "integer data: exact discrete likelihoods (default: detected)");
-       auto* c = sub.add_flag("--continuous", opt->continuous, "continuous data, even if every value is an integer");
+       sub.add_option("file", opt->file, "data: one number per line, or a CSV/table with --column")
+           ->required();
+       sub.add_option("--column", opt->column,
+                      "the column to fit: its header name or its number K (1 = first)");
+       auto* d = sub.add_flag("--discrete", opt->discrete,
+                              "integer data: exact discrete likelihoods (default: detected)");
+       auto* c = sub.add_flag("--continuous", opt->continuous,
+                              "continuous data, even if every value is an integer");
        d->excludes(c);
-       sub.add_option("--scale", opt->scale, "multiply every value by this first")->capture_default_str();
-       sub.add_option("--xmin", opt->xmin, "lower bound of the fitted tail: 'auto' (Clauset's KS method) or a number")
+       sub.add_option("--scale", opt->scale, "multiply every value by this first")
            ->capture_default_str();
-       sub.add_option("--xmax", opt->xmax, "upper bound of the support (values above it are dropped; default none)");
-       sub.add_option("-B,--bootstrap", opt->bootstrap, "bootstrap replicates for the errors (0 = none)")->capture_default_str();
-       sub.add_option("--gof", opt->gof, "replicates for each goodness-of-fit p-value (default: as -B; 0 = none)");
-       sub.add_option("--seed", opt->seed, "seed of the bootstraps (the result does not depend on --threads)")
+       sub.add_option("--xmin", opt->xmin,
+                      "lower bound of the fitted tail: 'auto' (Clauset's KS method) or a number")
            ->capture_default_str();
-       sub.add_option("-j,--threads", opt->threads, "threads (0 = all cores)")->capture_default_str();
+       sub.add_option("--xmax", opt->xmax,
+                      "upper bound of the support (values above it are dropped; default none)");
+       sub.add_option("-B,--bootstrap", opt->bootstrap,
+                      "bootstrap replicates for the errors (0 = none)")
+           ->capture_default_str();
+       sub.add_option("--gof", opt->gof,
+                      "replicates for each goodness-of-fit p-value (default: as -B; 0 = none)");
+       sub.add_option("--seed", opt->seed,
+                      "seed of the bootstraps (the result does not depend on --threads)")
+           ->capture_default_str();
+       sub.add_option("-j,--threads", opt->threads, "threads (0 = all cores)")
+           ->capture_default_str();
        sub.add_flag("--json", opt->json, "print the result as JSON instead of the table");
-       sub.add_option("--plot", opt->plot, "draw the CCDF and the log-binned density with every fitted law (FILE.png|pdf)");
-       sub.add_option("--python", opt->python, "Python with matplotlib for --plot (default $CRACKLE_PYTHON or /usr/bin/python3)");
-       sub.add_option("--scripts", opt->scripts, "folder of the figure scripts (default: found automatically)");
+       sub.add_option(
+           "--plot", opt->plot,
+           "draw the CCDF and the log-binned density with every fitted law (FILE.png|pdf)");
+       sub.add_option(
+           "--python", opt->python,
+           "Python with matplotlib for --plot (default $CRACKLE_PYTHON or /usr/bin/python3)");
+       sub.add_option("--scripts", opt->scripts,
+                      "folder of the figure scripts (default: found automatically)");
        sub.add_flag("-q,--quiet", opt->quiet, "no progress output");
        return std::function<int()>([opt] { return cmd_fit(*opt); });
      }}};

@@ -8,9 +8,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "analysis/pipeline/synthetic_runs.hpp"
 #include "run_crackle.hpp"
@@ -41,16 +40,20 @@ const nlohmann::json& model(const nlohmann::json& j, const std::string& name) {
 TEST(FitCli, TableOnWordsSaysDiscreteAndPrintsEveryLaw) {
   const auto r = run_crackle("fit " + ref("clauset2009/words.txt") + " -B 10 --gof 10 -q");
   ASSERT_EQ(r.code, 0) << r.output;
-  EXPECT_NE(r.output.find("discrete (detected: every value is an integer; --continuous to override)"), std::string::npos)
+  EXPECT_NE(
+      r.output.find("discrete (detected: every value is an integer; --continuous to override)"),
+      std::string::npos)
       << r.output;
   EXPECT_NE(r.output.find("x_min = 7 +- "), std::string::npos) << r.output;
-  for (const char* s : {"power law ", "PL x exp cutoff", "PL x stretched cutoff", "lognormal", "exponential",
-                        "alpha = 1.95273", "power law vs PL x exp cutoff", "nested, chi2_1", "Vuong"})
+  for (const char* s :
+       {"power law ", "PL x exp cutoff", "PL x stretched cutoff", "lognormal", "exponential",
+        "alpha = 1.95273", "power law vs PL x exp cutoff", "nested, chi2_1", "Vuong"})
     EXPECT_NE(r.output.find(s), std::string::npos) << s << "\n" << r.output;
 }
 
 TEST(FitCli, JsonOnBlackoutsInThousands) {
-  const auto r = run_crackle("fit " + ref("clauset2009/blackouts.txt") + " --scale 1e-3 --continuous -B 20 --gof 20 --json");
+  const auto r = run_crackle("fit " + ref("clauset2009/blackouts.txt") +
+                             " --scale 1e-3 --continuous -B 20 --gof 20 --json");
   ASSERT_EQ(r.code, 0) << r.output;
   const auto j = json_of(r.output);
   EXPECT_EQ(j["discrete"], false);
@@ -66,7 +69,8 @@ TEST(FitCli, JsonOnBlackoutsInThousands) {
 }
 
 TEST(FitCli, SameOutputForEveryThreadCount) {
-  const std::string base = "fit " + ref("plfit/celegans-indegree.dat") + " -B 16 --gof 16 --seed 3 --json";
+  const std::string base =
+      "fit " + ref("plfit/celegans-indegree.dat") + " -B 16 --gof 16 --seed 3 --json";
   const auto a = run_crackle(base + " -j 1"), b = run_crackle(base + " -j 2");
   ASSERT_EQ(a.code, 0) << a.output;
   ASSERT_EQ(b.code, 0) << b.output;
@@ -78,13 +82,15 @@ TEST(FitCli, PlotDrawsAPngAndAPdf) {
     GTEST_SKIP() << "/usr/bin/python3 has no matplotlib";
   const auto d = crackle::test::fresh_dir("crackle_fit_", "plot");
   for (const char* name : {"words.png", "words.pdf"}) {
-    const auto r = run_crackle("fit " + ref("clauset2009/words.txt") + " -B 4 --gof 0 -q --plot " + (d / name).string());
+    const auto r = run_crackle("fit " + ref("clauset2009/words.txt") + " -B 4 --gof 0 -q --plot " +
+                               (d / name).string());
     ASSERT_EQ(r.code, 0) << r.output;
     ASSERT_TRUE(fs::exists(d / name));
     EXPECT_GT(fs::file_size(d / name), 10000u);
   }
-  const auto r = run_crackle("fit " + ref("clauset2009/blackouts.txt") + " --scale 1e-3 --continuous -B 0 --gof 0 -q --plot " +
-                             (d / "b.png").string());
+  const auto r =
+      run_crackle("fit " + ref("clauset2009/blackouts.txt") +
+                  " --scale 1e-3 --continuous -B 0 --gof 0 -q --plot " + (d / "b.png").string());
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(fs::exists(d / "b.png"));
 }
@@ -102,9 +108,12 @@ TEST(FitCli, BadInputExitsTwoWithAClearMessage) {
       {"fit " + (d / "neg.txt").string(), "neg.txt:3: negative value -3"},
       {"fit " + (d / "equal.txt").string(), "all 12 values equal 5"},
       {"fit " + (d / "few.txt").string() + " --xmin 8", "too few points above x_min = 8"},
-      {"fit " + (d / "few.txt").string() + " --xmin abc", "--xmin abc: expected 'auto' or a positive number"},
-      {"fit " + (d / "few.txt").string() + " --plot out.txt", "--plot out.txt: expected a file name ending in .png or .pdf"},
-      {"fit " + (d / "t.csv").string() + " --column c", "no column 'c' in the header (columns: a, b)"},
+      {"fit " + (d / "few.txt").string() + " --xmin abc",
+       "--xmin abc: expected 'auto' or a positive number"},
+      {"fit " + (d / "few.txt").string() + " --plot out.txt",
+       "--plot out.txt: expected a file name ending in .png or .pdf"},
+      {"fit " + (d / "t.csv").string() + " --column c",
+       "no column 'c' in the header (columns: a, b)"},
       {"fit " + (d / "t.csv").string(), "(a table? choose a column with --column NAME|K)"},
       {"fit " + (d / "few.txt").string() + " --discrete --continuous", "excludes"},
       {"fit " + (d / "few.txt").string() + " --scale 0", "--scale 0: expected a positive number"},
@@ -126,7 +135,8 @@ TEST(FitCli, BurstSizesOfARunGiveAnalyzesNumbers) {
   s.N = 1000;
   s.b = 12.0;
   crackle::test::make_synthetic_run(d / "runs" / "m=2" / "seed=1", s);
-  auto r = run_crackle("analyze " + (d / "runs").string() + " -o " + (d / "an").string() + " -B 0 -q");
+  auto r =
+      run_crackle("analyze " + (d / "runs").string() + " -o " + (d / "an").string() + " -B 0 -q");
   ASSERT_EQ(r.code, 0) << r.output;
   // fits.csv: limit,pool,m,observable,model,method,param,value,...
   std::map<std::string, double> analyze;
@@ -138,7 +148,8 @@ TEST(FitCli, BurstSizesOfARunGiveAnalyzesNumbers) {
       std::vector<std::string> f;
       std::stringstream ss(line);
       for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
-      if (f.size() > 7 && f[3] == "burst_size" && f[4] == "powerlaw_stretched_cutoff" && f[5] == "mle")
+      if (f.size() > 7 && f[3] == "burst_size" && f[4] == "powerlaw_stretched_cutoff" &&
+          f[5] == "mle")
         analyze[f[6]] = std::stod(f[7]);
     }
   }
@@ -157,8 +168,8 @@ TEST(FitCli, BurstSizesOfARunGiveAnalyzesNumbers) {
       if (f.size() == 6 && f[5] == "1") out << f[4] << "\n";
     }
   }
-  r = run_crackle("fit " + (d / "sizes.csv").string() + " --column size --xmin 1 --xmax " + std::to_string(s.N) +
-                  " -B 0 --gof 0 --json");
+  r = run_crackle("fit " + (d / "sizes.csv").string() + " --column size --xmin 1 --xmax " +
+                  std::to_string(s.N) + " -B 0 --gof 0 --json");
   ASSERT_EQ(r.code, 0) << r.output;
   const auto j = json_of(r.output);
   const auto& st = model(j, "power_law_stretched_cutoff")["params"];

@@ -1,13 +1,13 @@
 #include "analysis/fit/dataset.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <limits>
 #include <set>
 #include <thread>
-
-#include <fmt/format.h>
 
 #include "analysis/fit_models.hpp"
 #include "analysis/fit_powerlaw.hpp"
@@ -56,13 +56,16 @@ void parallel_for(std::size_t n, unsigned threads, F&& body) {
 
 bool nested_pair(Family a, Family b) {
   auto is = [&](Family x, Family y) { return (a == x && b == y) || (a == y && b == x); };
-  return is(Family::power_law, Family::exp_cutoff) || is(Family::power_law, Family::stretched_cutoff) ||
-         is(Family::exp_cutoff, Family::stretched_cutoff) || is(Family::exponential, Family::exp_cutoff) ||
+  return is(Family::power_law, Family::exp_cutoff) ||
+         is(Family::power_law, Family::stretched_cutoff) ||
+         is(Family::exp_cutoff, Family::stretched_cutoff) ||
+         is(Family::exponential, Family::exp_cutoff) ||
          is(Family::exponential, Family::stretched_cutoff);
 }
 
 std::size_t family_index(Family f) {
-  return static_cast<std::size_t>(std::find(kFamilies.begin(), kFamilies.end(), f) - kFamilies.begin());
+  return static_cast<std::size_t>(std::find(kFamilies.begin(), kFamilies.end(), f) -
+                                  kFamilies.begin());
 }
 
 // ---- x_min selection
@@ -73,13 +76,15 @@ struct ScanOut {
 };
 
 /// Clauset's KS scan of the power law; values > xmax already removed. Throws std::invalid_argument.
-ScanOut scan_xmin(const std::vector<double>& x, bool discrete, double xmax, std::size_t min_tail, bool keep_curve) {
+ScanOut scan_xmin(const std::vector<double>& x, bool discrete, double xmax, std::size_t min_tail,
+                  bool keep_curve) {
   ScanOut out;
   XminScanOptions so;
   so.min_tail = min_tail;
   so.keep_curve = keep_curve;
   if (!(xmax < kInf)) {
-    const PowerLawFit f = discrete ? fit_discrete_powerlaw_scan(to_int(x), so) : fit_continuous_powerlaw_scan(x, so);
+    const PowerLawFit f =
+        discrete ? fit_discrete_powerlaw_scan(to_int(x), so) : fit_continuous_powerlaw_scan(x, so);
     out.xmin = f.xmin;
     out.cx = f.scan_xmin;
     out.cks = f.scan_ks;
@@ -183,9 +188,11 @@ std::string bound_note(Family f, const std::vector<double>& p) {
       break;
     case Family::lognormal:
       if (std::abs(p[0]) > 9990.0 || p[1] > 2.1e4 || p[1] < 1e-6)
-        return "mu, sigma at their bounds: the lognormal degenerates (toward a power law when mu -> -inf)";
+        return "mu, sigma at their bounds: the lognormal degenerates (toward a power law when mu "
+               "-> -inf)";
       break;
-    default: break;
+    default:
+      break;
   }
   return "";
 }
@@ -206,7 +213,9 @@ void set_spread(Estimate& e, const std::vector<double>& v) {
   e.p84 = quantile(v, 0.84);
 }
 
-nlohmann::json jnum(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+nlohmann::json jnum(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
 
 }  // namespace
 
@@ -249,17 +258,19 @@ Comparison compare_models(const Model& a, const Model& b, const Tail& t, bool ne
   c.R = R;
   c.normalized = var > 0.0 ? R / std::sqrt(t.n * var) : 0.0;
   if (nested) {
-    // 2|R| ~ χ²_k, k = the difference in the number of parameters: p = Q(k/2, |R|) (k = 1: erfc √|R|).
-    const double k = std::abs(static_cast<double>(a.params().size()) - static_cast<double>(b.params().size()));
+    // 2|R| ~ χ²_k, k = the difference in the number of parameters: p = Q(k/2, |R|) (k = 1: erfc
+    // √|R|).
+    const double k =
+        std::abs(static_cast<double>(a.params().size()) - static_cast<double>(b.params().size()));
     c.dof = static_cast<int>(std::max(k, 1.0));
     c.p = gamma_q(0.5 * c.dof, std::abs(R));
-  }
-  else
+  } else
     c.p = var > 0.0 ? std::erfc(std::abs(R) / std::sqrt(2.0 * t.n * var)) : 1.0;
   return c;
 }
 
-Model fit_family(Family f, const Tail& t, const Support& s, const std::vector<const Model*>& start) {
+Model fit_family(Family f, const Tail& t, const Support& s,
+                 const std::vector<const Model*>& start) {
   if (t.v.size() < 2) throw std::invalid_argument("fewer than 2 distinct values at or above x_min");
   const double n = t.n, xmin = s.xmin, vmax = t.v.back();
   const double range = s.xmax - s.xmin;
@@ -280,7 +291,9 @@ Model fit_family(Family f, const Tail& t, const Support& s, const std::vector<co
       } else if (s.discrete && !s.bounded()) {
         a = fit_discrete_powerlaw(to_int(t.raw), static_cast<std::int64_t>(xmin)).alpha;
       } else if (s.discrete && range <= kDirectRange) {
-        a = fit_bounded_powerlaw(to_int(t.raw), static_cast<std::int64_t>(xmin), static_cast<std::int64_t>(s.xmax)).alpha;
+        a = fit_bounded_powerlaw(to_int(t.raw), static_cast<std::int64_t>(xmin),
+                                 static_cast<std::int64_t>(s.xmax))
+                .alpha;
       } else if (!s.discrete) {
         a = fit_truncated_continuous_powerlaw(t.raw, xmin, s.xmax).alpha;
       } else {
@@ -293,19 +306,22 @@ Model fit_family(Family f, const Tail& t, const Support& s, const std::vector<co
       if (!(m > 0.0)) throw std::invalid_argument("exponential: every value equals x_min");
       const double l0 = s.discrete ? std::log1p(1.0 / m) : 1.0 / m;
       if (!s.bounded()) return Model(f, s, {l0});
-      const MinResult r =
-          brent_minimize([&](double ll) { return nll(f, s, t, {std::exp(ll)}); }, std::log(l0) - 20.0, std::log(l0) + 5.0, 1e-12);
+      const MinResult r = brent_minimize([&](double ll) { return nll(f, s, t, {std::exp(ll)}); },
+                                         std::log(l0) - 20.0, std::log(l0) + 5.0, 1e-12);
       return Model(f, s, {std::exp(r.x[0])});
     }
     case Family::lognormal: {
       const double m = t.s_log / n;
       const double sd = std::sqrt(std::max(t.s_log2 / n - m * m, 1e-12));
       const auto obj = objective([](const std::vector<double>& q) {
-        if (!(std::abs(q[0]) < 1e4) || !(q[1] > -14.0 && q[1] < 10.0)) return std::vector<double>{kNaN, kNaN};
+        if (!(std::abs(q[0]) < 1e4) || !(q[1] > -14.0 && q[1] < 10.0))
+          return std::vector<double>{kNaN, kNaN};
         return std::vector<double>{q[0], std::exp(q[1])};
       });
       const MinResult r = multistart(obj,
-                                     {{m, std::log(sd)}, {m - sd, std::log(1.5 * sd)}, {m - 3.0 * sd, std::log(2.0 * sd)},
+                                     {{m, std::log(sd)},
+                                      {m - sd, std::log(1.5 * sd)},
+                                      {m - 3.0 * sd, std::log(2.0 * sd)},
                                       {std::log(xmin) - 5.0 * sd, std::log(3.0 * sd)}},
                                      {0.5 * sd + 0.1, 0.3}, nmo);
       if (!std::isfinite(r.f)) throw std::invalid_argument("lognormal: no finite likelihood");
@@ -313,24 +329,29 @@ Model fit_family(Family f, const Tail& t, const Support& s, const std::vector<co
     }
     case Family::exp_cutoff: {
       if (s.discrete && s.bounded() && range <= kDirectRange) {
-        const CutoffFit c = fit_cutoff_int(to_int(t.raw), static_cast<std::int64_t>(xmin), static_cast<std::int64_t>(s.xmax), 1.0);
+        const CutoffFit c = fit_cutoff_int(to_int(t.raw), static_cast<std::int64_t>(xmin),
+                                           static_cast<std::int64_t>(s.xmax), 1.0);
         return Model(f, s, {c.tau, 1.0 / c.b});
       }
       const double a0 = pl_alpha(), mean = t.s_x / n;
       const auto obj = objective([](const std::vector<double>& q) {
-        if (!(q[0] > -20.0 && q[0] < 20.0) || !(std::abs(q[1]) < 200.0)) return std::vector<double>{kNaN, kNaN};
+        if (!(q[0] > -20.0 && q[0] < 20.0) || !(std::abs(q[1]) < 200.0))
+          return std::vector<double>{kNaN, kNaN};
         return std::vector<double>{q[0], std::exp(q[1])};
       });
       std::vector<std::vector<double>> starts;
       for (const double a : {a0, std::max(a0 - 1.0, 0.5)})
-        for (const double lam : {0.1 / vmax, 1.0 / std::sqrt(mean * vmax), 1.0 / mean}) starts.push_back({a, std::log(lam)});
+        for (const double lam : {0.1 / vmax, 1.0 / std::sqrt(mean * vmax), 1.0 / mean})
+          starts.push_back({a, std::log(lam)});
       const MinResult r = multistart(obj, starts, {0.3, 1.0}, nmo);
-      if (!std::isfinite(r.f)) throw std::invalid_argument("power law with exponential cutoff: no finite likelihood");
+      if (!std::isfinite(r.f))
+        throw std::invalid_argument("power law with exponential cutoff: no finite likelihood");
       return Model(f, s, {r.x[0], std::exp(r.x[1])});
     }
     case Family::stretched_cutoff: {
       if (s.discrete && s.bounded() && range <= kDirectRange) {
-        const CutoffFit c = fit_cutoff_int(to_int(t.raw), static_cast<std::int64_t>(xmin), static_cast<std::int64_t>(s.xmax));
+        const CutoffFit c = fit_cutoff_int(to_int(t.raw), static_cast<std::int64_t>(xmin),
+                                           static_cast<std::int64_t>(s.xmax));
         return Model(f, s, {c.tau, c.b, c.delta});
       }
       const double a0 = pl_alpha();
@@ -342,7 +363,8 @@ Model fit_family(Family f, const Tail& t, const Support& s, const std::vector<co
         }
       const double lv = std::log(vmax);
       const auto obj = objective([lv](const std::vector<double>& q) {
-        if (!(q[0] > -20.0 && q[0] < 20.0) || !(std::abs(q[1] - lv) < 80.0) || !(q[2] > std::log(1e-3) && q[2] < std::log(50.0)))
+        if (!(q[0] > -20.0 && q[0] < 20.0) || !(std::abs(q[1] - lv) < 80.0) ||
+            !(q[2] > std::log(1e-3) && q[2] < std::log(50.0)))
           return std::vector<double>{kNaN, kNaN, kNaN};
         return std::vector<double>{q[0], std::exp(q[1]), std::exp(q[2])};
       });
@@ -352,7 +374,8 @@ Model fit_family(Family f, const Tail& t, const Support& s, const std::vector<co
                                       {at, std::log(bt), std::log(2.0)},
                                       {a0, std::log(vmax), std::log(0.5)}},
                                      {0.3, 0.5, 0.3}, nmo);
-      if (!std::isfinite(r.f)) throw std::invalid_argument("power law with stretched cutoff: no finite likelihood");
+      if (!std::isfinite(r.f))
+        throw std::invalid_argument("power law with stretched cutoff: no finite likelihood");
       return Model(f, s, {r.x[0], std::exp(r.x[1]), std::exp(r.x[2])});
     }
   }
@@ -369,7 +392,8 @@ FitResult fit_dataset(const Sample& sample, const FitOptions& opt) {
   r.scale = opt.scale;
   r.seed = opt.seed;
   const std::string where = sample.source;
-  if (!(opt.scale > 0.0) || !std::isfinite(opt.scale)) throw InputError(fmt::format("--scale {}: expected a positive number", opt.scale));
+  if (!(opt.scale > 0.0) || !std::isfinite(opt.scale))
+    throw InputError(fmt::format("--scale {}: expected a positive number", opt.scale));
   if (opt.min_tail < 2) throw InputError("min_tail must be at least 2");
   std::vector<double> x;
   x.reserve(sample.x.size());
@@ -378,7 +402,9 @@ FitResult fit_dataset(const Sample& sample, const FitOptions& opt) {
     const double v = sample.x[i] * opt.scale;
     const std::size_t ln = i < sample.line.size() ? sample.line[i] : i + 1;
     if (v < 0.0)
-      throw InputError(fmt::format("{}:{}: negative value {} (a power law, like every law here, lives on x > 0)", where, ln, sample.x[i]));
+      throw InputError(
+          fmt::format("{}:{}: negative value {} (a power law, like every law here, lives on x > 0)",
+                      where, ln, sample.x[i]));
     if (v > xmax) {
       ++r.n_above_xmax;
       continue;
@@ -394,24 +420,32 @@ FitResult fit_dataset(const Sample& sample, const FitOptions& opt) {
     for (std::size_t i = 0; i < sample.x.size(); ++i) {
       const double v = sample.x[i] * opt.scale;
       if (v <= xmax && !(v == std::floor(v) && v < 9.0e15))
-        throw InputError(fmt::format("{}:{}: --discrete, but the value {} (scaled: {}) is not an integer", where,
-                                     i < sample.line.size() ? sample.line[i] : i + 1, sample.x[i], v));
+        throw InputError(
+            fmt::format("{}:{}: --discrete, but the value {} (scaled: {}) is not an integer", where,
+                        i < sample.line.size() ? sample.line[i] : i + 1, sample.x[i], v));
     }
   }
   const auto [mn, mx] = std::minmax_element(x.begin(), x.end());
-  if (*mn == *mx) throw InputError(fmt::format("{}: all {} values equal {}: there is no distribution to fit", where, x.size(), *mn));
+  if (*mn == *mx)
+    throw InputError(fmt::format("{}: all {} values equal {}: there is no distribution to fit",
+                                 where, x.size(), *mn));
   r.n = x.size();
   r.xmax = xmax;
   r.xmin_auto = !opt.xmin.has_value();
   if (opt.xmin) {
-    if (!(*opt.xmin > 0.0)) throw InputError(fmt::format("--xmin {}: expected a positive number or 'auto'", *opt.xmin));
+    if (!(*opt.xmin > 0.0))
+      throw InputError(fmt::format("--xmin {}: expected a positive number or 'auto'", *opt.xmin));
     if (r.discrete && *opt.xmin != std::floor(*opt.xmin))
-      throw InputError(fmt::format("--xmin {}: the data are discrete, x_min must be an integer", *opt.xmin));
-    if (*opt.xmin >= xmax) throw InputError(fmt::format("--xmin {} is not below --xmax {}", *opt.xmin, xmax));
+      throw InputError(
+          fmt::format("--xmin {}: the data are discrete, x_min must be an integer", *opt.xmin));
+    if (*opt.xmin >= xmax)
+      throw InputError(fmt::format("--xmin {} is not below --xmax {}", *opt.xmin, xmax));
     const Tail t = make_tail(x, Support{r.discrete, *opt.xmin, xmax});
     if (t.n < static_cast<double>(opt.min_tail) || t.v.size() < 2)
-      throw InputError(fmt::format("{}: too few points above x_min = {}: {} values ({} distinct), at least {} (and 2 distinct) needed",
-                                   where, *opt.xmin, t.n, t.v.size(), opt.min_tail));
+      throw InputError(
+          fmt::format("{}: too few points above x_min = {}: {} values ({} distinct), at least {} "
+                      "(and 2 distinct) needed",
+                      where, *opt.xmin, t.n, t.v.size(), opt.min_tail));
   }
 
   std::array<bool, 5> want{};
@@ -419,10 +453,12 @@ FitResult fit_dataset(const Sample& sample, const FitOptions& opt) {
   ScanOut scan;
   Core core;
   try {
-    core = run_core(x, r.discrete, opt.xmin.value_or(kNaN), xmax, opt.min_tail, want, r.xmin_auto ? &scan : nullptr);
+    core = run_core(x, r.discrete, opt.xmin.value_or(kNaN), xmax, opt.min_tail, want,
+                    r.xmin_auto ? &scan : nullptr);
   } catch (const std::invalid_argument& e) {
-    throw InputError(fmt::format("{}: too few points for an x_min: no candidate keeps {} values above it ({} values, {})", where,
-                                 opt.min_tail, x.size(), e.what()));
+    throw InputError(fmt::format(
+        "{}: too few points for an x_min: no candidate keeps {} values above it ({} values, {})",
+        where, opt.min_tail, x.size(), e.what()));
   }
   r.scan_xmin = std::move(scan.cx);
   r.scan_ks = std::move(scan.cks);
@@ -438,7 +474,8 @@ FitResult fit_dataset(const Sample& sample, const FitOptions& opt) {
     if (core.fits[k]) {
       m.ok = true;
       const auto names = param_names(m.family);
-      for (std::size_t i = 0; i < names.size(); ++i) m.params.push_back({names[i], core.fits[k]->params()[i], kNaN, kNaN, kNaN});
+      for (std::size_t i = 0; i < names.size(); ++i)
+        m.params.push_back({names[i], core.fits[k]->params()[i], kNaN, kNaN, kNaN});
       m.log_likelihood = core.fits[k]->log_likelihood(core.tail);
       m.ks = ks_distance(*core.fits[k], core.tail);
       m.note = bound_note(m.family, core.fits[k]->params());
@@ -521,13 +558,16 @@ FitResult fit_dataset(const Sample& sample, const FitOptions& opt) {
         std::vector<double> y;
         // The power law: Clauset's semi-parametric bootstrap (x_min re-chosen by the KS scan).
         // Every other law is judged on the tail that the power law's x_min defines, so its
-        // replicates keep that x_min (plfit's fixed-x_min branch): n_tail draws, parameters re-fitted.
+        // replicates keep that x_min (plfit's fixed-x_min branch): n_tail draws, parameters
+        // re-fitted.
         if (opt.xmin || m.family != Family::power_law) {
           y.resize(static_cast<std::size_t>(core.tail.n));
           for (auto& v : y) v = (*sampler)(rng);
         } else {
           y.resize(x.size());
-          for (auto& v : y) v = (below.empty() || rng.uniform() < q) ? (*sampler)(rng) : below[rng.index(below.size())];
+          for (auto& v : y)
+            v = (below.empty() || rng.uniform() < q) ? (*sampler)(rng)
+                                                     : below[rng.index(below.size())];
         }
         try {
           const double fixed = (opt.xmin || m.family != Family::power_law) ? core.xmin : kNaN;
@@ -609,8 +649,13 @@ nlohmann::json to_json(const FitResult& r) {
   j["models"] = models;
   json comps = json::array();
   for (const auto& c : r.comparisons)
-    comps.push_back({{"model1", family_name(c.a)}, {"model2", family_name(c.b)}, {"R", c.R}, {"normalized_R", jnum(c.normalized)},
-                     {"p", jnum(c.p)}, {"test", c.nested ? "nested_chi2" : "vuong"}, {"dof", c.dof}});
+    comps.push_back({{"model1", family_name(c.a)},
+                     {"model2", family_name(c.b)},
+                     {"R", c.R},
+                     {"normalized_R", jnum(c.normalized)},
+                     {"p", jnum(c.p)},
+                     {"test", c.nested ? "nested_chi2" : "vuong"},
+                     {"dof", c.dof}});
   j["comparisons"] = comps;
   j["ks_scan"] = {{"xmin", r.scan_xmin}, {"ks", r.scan_ks}};
   return j;
@@ -662,7 +707,8 @@ nlohmann::json plot_json(const Sample& sample, const FitResult& r, int bins_per_
   if (r.discrete) {
     std::vector<std::int64_t> xi;
     for (const double v : pos) xi.push_back(static_cast<std::int64_t>(v));
-    h = log_bins_int(xi, bins_per_decade, std::max<std::int64_t>(1, xi.empty() ? 1 : xi.front()), 0);
+    h = log_bins_int(xi, bins_per_decade, std::max<std::int64_t>(1, xi.empty() ? 1 : xi.front()),
+                     0);
   } else {
     h = log_bins(pos, bins_per_decade, pos.empty() ? 0.0 : pos.front());
   }
@@ -703,7 +749,9 @@ nlohmann::json plot_json(const Sample& sample, const FitResult& r, int bins_per_
       dx.push_back(h.center[k]);
       dp.push_back(w * mass / h.width[k]);
     }
-    models.push_back({{"model", family_name(m.family)}, {"label", family_label(m.family)}, {"ccdf", {{"x", gx}, {"p", gp}}},
+    models.push_back({{"model", family_name(m.family)},
+                      {"label", family_label(m.family)},
+                      {"ccdf", {{"x", gx}, {"p", gp}}},
                       {"density", {{"x", dx}, {"p", dp}}}});
   }
   j["models"] = models;

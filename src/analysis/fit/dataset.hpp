@@ -17,11 +17,10 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "analysis/fit/input.hpp"
 #include "analysis/fit/models.hpp"
@@ -29,15 +28,15 @@
 namespace crackle::analysis::fit {
 
 struct FitOptions {
-  std::optional<bool> discrete;   ///< unset: discrete when every (scaled) value is an integer
-  double scale = 1.0;             ///< every value is multiplied by this first
-  std::optional<double> xmin;     ///< unset: Clauset's KS scan
-  std::optional<double> xmax;     ///< unset: unbounded; values above it are dropped
-  std::size_t bootstrap = 100;    ///< -B: replicates for the errors (0: none)
-  std::size_t gof = 100;          ///< replicates for each p-value (0: none)
+  std::optional<bool> discrete;  ///< unset: discrete when every (scaled) value is an integer
+  double scale = 1.0;            ///< every value is multiplied by this first
+  std::optional<double> xmin;    ///< unset: Clauset's KS scan
+  std::optional<double> xmax;    ///< unset: unbounded; values above it are dropped
+  std::size_t bootstrap = 100;   ///< -B: replicates for the errors (0: none)
+  std::size_t gof = 100;         ///< replicates for each p-value (0: none)
   std::uint64_t seed = 1;
-  unsigned threads = 0;           ///< 0: all cores
-  std::size_t min_tail = 10;      ///< x_min candidates keep at least this many values
+  unsigned threads = 0;       ///< 0: all cores
+  std::size_t min_tail = 10;  ///< x_min candidates keep at least this many values
   std::vector<Family> models{kFamilies.begin(), kFamilies.end()};
 };
 
@@ -50,14 +49,14 @@ struct Estimate {
 struct ModelResult {
   Family family = Family::power_law;
   bool ok = false;
-  std::string error;           ///< why the fit failed (ok = false)
-  std::string note;            ///< a parameter on the optimiser's bound (the law degenerates)
+  std::string error;  ///< why the fit failed (ok = false)
+  std::string note;   ///< a parameter on the optimiser's bound (the law degenerates)
   std::vector<Estimate> params;
   double log_likelihood = 0.0;
-  double ks = 0.0;             ///< KS distance on the tail (conventions in docs/fit.md)
-  double p = 0.0;              ///< goodness-of-fit p (NaN without replicates)
+  double ks = 0.0;  ///< KS distance on the tail (conventions in docs/fit.md)
+  double p = 0.0;   ///< goodness-of-fit p (NaN without replicates)
   std::size_t p_replicates = 0, p_failed = 0;
-  std::size_t boot_failed = 0; ///< error-bootstrap replicates where this law's fit failed
+  std::size_t boot_failed = 0;  ///< error-bootstrap replicates where this law's fit failed
 };
 
 struct Comparison {
@@ -66,18 +65,18 @@ struct Comparison {
   double normalized = 0.0;  ///< R/(√n σ)
   double p = 0.0;           ///< nested: Q(k/2, |R|); otherwise Vuong: erfc(|R|/√(2nσ²))
   bool nested = false;
-  int dof = 0;              ///< nested: the number of extra parameters k
+  int dof = 0;  ///< nested: the number of extra parameters k
 };
 
 struct FitResult {
   std::string source, column;
-  std::size_t n = 0;           ///< values used (after dropping those > x_max)
+  std::size_t n = 0;  ///< values used (after dropping those > x_max)
   std::size_t n_read = 0, n_above_xmax = 0;
   double scale = 1.0;
   bool discrete = false, discrete_auto = false;
   bool xmin_auto = true;
   Estimate xmin, n_tail;
-  double xmax = 0.0;           ///< +∞ when unbounded
+  double xmax = 0.0;  ///< +∞ when unbounded
   double tail_max = 0.0;
   std::size_t bootstrap = 0, boot_failed = 0, gof = 0;
   std::uint64_t seed = 0;
@@ -104,12 +103,14 @@ nlohmann::json plot_json(const Sample& sample, const FitResult& r, int bins_per_
 /// Vuong / nested likelihood ratio between two laws on one tail.
 Comparison compare_models(const Model& a, const Model& b, const Tail& t, bool nested);
 
-/// KS distance between a model and the tail (plfit.m conventions: continuous max_i |F(z_i) − (i−1)/n|
-/// over the sorted tail; discrete max over the observed values of |F − S| just below and at each).
+/// KS distance between a model and the tail (plfit.m conventions: continuous max_i |F(z_i) −
+/// (i−1)/n| over the sorted tail; discrete max over the observed values of |F − S| just below and
+/// at each).
 double ks_distance(const Model& m, const Tail& t);
 
 /// MLE of one family on a tail; `start` (optional) holds the fitted power law and, for the
 /// stretched cutoff, the exponential-cutoff fit, used as starting points. Throws on failure.
-Model fit_family(Family f, const Tail& t, const Support& s, const std::vector<const Model*>& start = {});
+Model fit_family(Family f, const Tail& t, const Support& s,
+                 const std::vector<const Model*>& start = {});
 
 }  // namespace crackle::analysis::fit

@@ -55,7 +55,8 @@ Sample read_sample(const std::string& path, const std::string& column) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::exists(path, ec)) throw InputError(path + ": no such file");
-  if (fs::is_directory(path, ec)) throw InputError(path + ": is a folder, expected a file of numbers");
+  if (fs::is_directory(path, ec))
+    throw InputError(path + ": is a folder, expected a file of numbers");
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot be read");
   Sample s;
@@ -71,7 +72,8 @@ Sample read_sample(const std::string& path, const std::string& column) {
       double v = 0.0;
       if (!parse_number(t, v)) {
         const bool csv = t.find_first_of(",;\t ") != std::string::npos;
-        throw InputError(path + ":" + std::to_string(ln) + ": expected one number per line, got '" + shorten(t) + "'" +
+        throw InputError(path + ":" + std::to_string(ln) + ": expected one number per line, got '" +
+                         shorten(t) + "'" +
                          (csv ? " (a table? choose a column with --column NAME|K)" : ""));
       }
       s.x.push_back(v);
@@ -81,7 +83,8 @@ Sample read_sample(const std::string& path, const std::string& column) {
     double k_num = 0.0;
     const bool by_number = parse_number(column, k_num);
     if (by_number && (k_num < 1.0 || k_num != std::floor(k_num)))
-      throw InputError("--column " + column + ": expected a header name or a column number 1, 2, ...");
+      throw InputError("--column " + column +
+                       ": expected a header name or a column number 1, 2, ...");
     char sep = ',';
     std::size_t index = by_number ? static_cast<std::size_t>(k_num) - 1 : 0;
     bool first = true;
@@ -90,7 +93,11 @@ Sample read_sample(const std::string& path, const std::string& column) {
       const std::string t = trim(line);
       if (t.empty() || t.front() == '#') continue;
       if (first) {
-        sep = t.find(',') != std::string::npos ? ',' : (t.find('\t') != std::string::npos ? '\t' : (t.find(';') != std::string::npos ? ';' : ' '));
+        sep = t.find(',') != std::string::npos
+                  ? ','
+                  : (t.find('\t') != std::string::npos
+                         ? '\t'
+                         : (t.find(';') != std::string::npos ? ';' : ' '));
       }
       std::vector<std::string> f;
       if (sep == ' ') {
@@ -111,12 +118,13 @@ Sample read_sample(const std::string& path, const std::string& column) {
         first = false;
         if (!by_number) {
           std::size_t i = 0;
-          for (; i < f.size() && f[i] != column; ++i) {}
+          for (; i < f.size() && f[i] != column; ++i) {
+          }
           if (i == f.size()) {
             std::string names;
             for (const auto& n : f) names += (names.empty() ? "" : ", ") + n;
-            throw InputError(path + ":" + std::to_string(ln) + ": no column '" + column + "' in the header (columns: " +
-                             shorten(names) + ")");
+            throw InputError(path + ":" + std::to_string(ln) + ": no column '" + column +
+                             "' in the header (columns: " + shorten(names) + ")");
           }
           index = i;
           continue;
@@ -129,8 +137,8 @@ Sample read_sample(const std::string& path, const std::string& column) {
                          " fields, expected column " + column);
       double v = 0.0;
       if (!parse_number(f[index], v))
-        throw InputError(path + ":" + std::to_string(ln) + ": column " + column + ": expected a number, got '" +
-                         shorten(f[index]) + "'");
+        throw InputError(path + ":" + std::to_string(ln) + ": column " + column +
+                         ": expected a number, got '" + shorten(f[index]) + "'");
       s.x.push_back(v);
       s.line.push_back(ln);
     }

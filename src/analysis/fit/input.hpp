@@ -17,10 +17,10 @@ struct InputError : std::runtime_error {
 };
 
 struct Sample {
-  std::string source;              ///< the file name, for messages
-  std::string column;              ///< the column's header name or number ("" = one per line)
+  std::string source;  ///< the file name, for messages
+  std::string column;  ///< the column's header name or number ("" = one per line)
   std::vector<double> x;
-  std::vector<std::size_t> line;   ///< 1-based line of each value
+  std::vector<std::size_t> line;  ///< 1-based line of each value
 };
 
 /// Reads `path`. column empty: every non-blank line that is not a '#' comment must hold exactly

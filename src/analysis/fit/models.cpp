@@ -14,8 +14,9 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // B_{2j}/(2j)! for j = 1..6 (Euler–Maclaurin).
-constexpr std::array<double, 6> kB = {1.0 / 6.0 / 2.0,         -1.0 / 30.0 / 24.0,        1.0 / 42.0 / 720.0,
-                                      -1.0 / 30.0 / 40320.0,   5.0 / 66.0 / 3628800.0,   -691.0 / 2730.0 / 479001600.0};
+constexpr std::array<double, 6> kB = {1.0 / 6.0 / 2.0,        -1.0 / 30.0 / 24.0,
+                                      1.0 / 42.0 / 720.0,     -1.0 / 30.0 / 40320.0,
+                                      5.0 / 66.0 / 3628800.0, -691.0 / 2730.0 / 479001600.0};
 
 /// ln(e^a − e^b) for a > b (−∞ when a ≤ b).
 double log_diff(double a, double b) {
@@ -36,33 +37,48 @@ double log_erfc(double z) {
 
 const char* family_name(Family f) {
   switch (f) {
-    case Family::power_law: return "power_law";
-    case Family::exp_cutoff: return "power_law_exp_cutoff";
-    case Family::stretched_cutoff: return "power_law_stretched_cutoff";
-    case Family::lognormal: return "lognormal";
-    case Family::exponential: return "exponential";
+    case Family::power_law:
+      return "power_law";
+    case Family::exp_cutoff:
+      return "power_law_exp_cutoff";
+    case Family::stretched_cutoff:
+      return "power_law_stretched_cutoff";
+    case Family::lognormal:
+      return "lognormal";
+    case Family::exponential:
+      return "exponential";
   }
   return "?";
 }
 
 const char* family_label(Family f) {
   switch (f) {
-    case Family::power_law: return "power law";
-    case Family::exp_cutoff: return "PL x exp cutoff";
-    case Family::stretched_cutoff: return "PL x stretched cutoff";
-    case Family::lognormal: return "lognormal";
-    case Family::exponential: return "exponential";
+    case Family::power_law:
+      return "power law";
+    case Family::exp_cutoff:
+      return "PL x exp cutoff";
+    case Family::stretched_cutoff:
+      return "PL x stretched cutoff";
+    case Family::lognormal:
+      return "lognormal";
+    case Family::exponential:
+      return "exponential";
   }
   return "?";
 }
 
 std::vector<std::string> param_names(Family f) {
   switch (f) {
-    case Family::power_law: return {"alpha"};
-    case Family::exp_cutoff: return {"alpha", "lambda"};
-    case Family::stretched_cutoff: return {"tau", "b", "delta"};
-    case Family::lognormal: return {"mu", "sigma"};
-    case Family::exponential: return {"lambda"};
+    case Family::power_law:
+      return {"alpha"};
+    case Family::exp_cutoff:
+      return {"alpha", "lambda"};
+    case Family::stretched_cutoff:
+      return {"tau", "b", "delta"};
+    case Family::lognormal:
+      return {"mu", "sigma"};
+    case Family::exponential:
+      return {"lambda"};
   }
   return {};
 }
@@ -93,17 +109,29 @@ Tail make_tail(const std::vector<double>& x, const Support& s) {
   return t;
 }
 
-Model::Model(Family f, Support s, std::vector<double> params) : f_(f), s_(s), p_(std::move(params)) {
-  if (p_.size() != param_names(f_).size()) throw std::invalid_argument("Model: wrong number of parameters");
+Model::Model(Family f, Support s, std::vector<double> params)
+    : f_(f), s_(s), p_(std::move(params)) {
+  if (p_.size() != param_names(f_).size())
+    throw std::invalid_argument("Model: wrong number of parameters");
   bool ok = s_.xmin > 0.0 && s_.xmax > s_.xmin;
   for (const double v : p_) ok = ok && std::isfinite(v);
   if (ok) {
     switch (f_) {
-      case Family::power_law: ok = s_.bounded() || p_[0] > 1.0; break;
-      case Family::exp_cutoff: ok = p_[1] > 0.0; break;
-      case Family::stretched_cutoff: ok = p_[1] > 0.0 && p_[2] > 0.0; break;
-      case Family::lognormal: ok = p_[1] > 0.0; break;
-      case Family::exponential: ok = p_[0] > 0.0; break;
+      case Family::power_law:
+        ok = s_.bounded() || p_[0] > 1.0;
+        break;
+      case Family::exp_cutoff:
+        ok = p_[1] > 0.0;
+        break;
+      case Family::stretched_cutoff:
+        ok = p_[1] > 0.0 && p_[2] > 0.0;
+        break;
+      case Family::lognormal:
+        ok = p_[1] > 0.0;
+        break;
+      case Family::exponential:
+        ok = p_[0] > 0.0;
+        break;
     }
   }
   lnz_ = ok ? log_mass(s_.xmin, s_.xmax) : kInf;
@@ -112,14 +140,18 @@ Model::Model(Family f, Support s, std::vector<double> params) : f_(f), s_(s), p_
 
 double Model::h(double x) const {
   switch (f_) {
-    case Family::power_law: return -p_[0] * std::log(x);
-    case Family::exp_cutoff: return -p_[0] * std::log(x) - p_[1] * x;
-    case Family::stretched_cutoff: return -p_[0] * std::log(x) - std::pow(x / p_[1], p_[2]);
+    case Family::power_law:
+      return -p_[0] * std::log(x);
+    case Family::exp_cutoff:
+      return -p_[0] * std::log(x) - p_[1] * x;
+    case Family::stretched_cutoff:
+      return -p_[0] * std::log(x) - std::pow(x / p_[1], p_[2]);
     case Family::lognormal: {
       const double l = std::log(x) - p_[0];
       return -std::log(x) - l * l / (2.0 * p_[1] * p_[1]);
     }
-    case Family::exponential: return -p_[0] * x;
+    case Family::exponential:
+      return -p_[0] * x;
   }
   return 0.0;
 }
@@ -127,8 +159,10 @@ double Model::h(double x) const {
 double Model::h_deriv(double x, int order) const {
   const double ix = 1.0 / x;
   switch (f_) {
-    case Family::power_law: return order == 1 ? -p_[0] * ix : p_[0] * ix * ix;
-    case Family::exp_cutoff: return order == 1 ? -p_[0] * ix - p_[1] : p_[0] * ix * ix;
+    case Family::power_law:
+      return order == 1 ? -p_[0] * ix : p_[0] * ix * ix;
+    case Family::exp_cutoff:
+      return order == 1 ? -p_[0] * ix - p_[1] : p_[0] * ix * ix;
     case Family::stretched_cutoff: {
       const double u = std::pow(x / p_[1], p_[2]), d = p_[2];
       return order == 1 ? (-p_[0] - d * u) * ix : (p_[0] - d * (d - 1.0) * u) * ix * ix;
@@ -137,7 +171,8 @@ double Model::h_deriv(double x, int order) const {
       const double l = std::log(x) - p_[0], s2 = p_[1] * p_[1];
       return order == 1 ? -(1.0 + l / s2) * ix : (1.0 + (l - 1.0) / s2) * ix * ix;
     }
-    case Family::exponential: return order == 1 ? -p_[0] : 0.0;
+    case Family::exponential:
+      return order == 1 ? -p_[0] : 0.0;
   }
   return 0.0;
 }
@@ -181,7 +216,9 @@ void Model::taylor(double x, std::array<double, 12>& d) const {
       }
       break;
     }
-    case Family::exponential: d[1] = -p_[0]; break;
+    case Family::exponential:
+      d[1] = -p_[0];
+      break;
   }
 }
 
@@ -190,12 +227,15 @@ double Model::log_upper(double a) const {
     case Family::power_law:
       if (!(p_[0] > 1.0)) return kInf;
       return (1.0 - p_[0]) * std::log(a) - std::log(p_[0] - 1.0);
-    case Family::exp_cutoff: return log_norm_cutoff_cont(p_[0], 1.0 / p_[1], 1.0, a);
-    case Family::stretched_cutoff: return log_norm_cutoff_cont(p_[0], p_[1], p_[2], a);
+    case Family::exp_cutoff:
+      return log_norm_cutoff_cont(p_[0], 1.0 / p_[1], 1.0, a);
+    case Family::stretched_cutoff:
+      return log_norm_cutoff_cont(p_[0], p_[1], p_[2], a);
     case Family::lognormal:
       return std::log(p_[1] * std::sqrt(std::numbers::pi / 2.0)) +
              log_erfc((std::log(a) - p_[0]) / (std::numbers::sqrt2 * p_[1]));
-    case Family::exponential: return -p_[0] * a - std::log(p_[0]);
+    case Family::exponential:
+      return -p_[0] * a - std::log(p_[0]);
   }
   return kInf;
 }
@@ -232,7 +272,8 @@ double Model::log_sum(double a, double b) const {
     const double head = -l * a - std::log(-std::expm1(-l));
     return b == kInf ? head : head + std::log1p(-std::exp(-l * (b - a + 1.0)));
   }
-  // Direct sum until the terms vary slowly (|h'| ≤ 0.5, |h''| ≤ 0.05, k ≥ 64), then Euler–Maclaurin.
+  // Direct sum until the terms vary slowly (|h'| ≤ 0.5, |h''| ≤ 0.05, k ≥ 64), then
+  // Euler–Maclaurin.
   double ref = h(a), sum = 0.0;
   double k = a;
   for (; k <= b; k += 1.0) {
@@ -251,7 +292,8 @@ double Model::log_sum(double a, double b) const {
     if (t < 1e-20 * sum && h_deriv(k, 1) < -0.5) return std::log(sum) + ref;
   }
   if (k > b) return std::log(sum) + ref;
-  // Σ_{j=k}^{b} f(j) = ∫_k^b f + (f(k) + f(b))/2 + Σ_j B_{2j}/(2j)! (f^{(2j−1)}(b) − f^{(2j−1)}(k)).
+  // Σ_{j=k}^{b} f(j) = ∫_k^b f + (f(k) + f(b))/2 + Σ_j B_{2j}/(2j)! (f^{(2j−1)}(b) −
+  // f^{(2j−1)}(k)).
   auto odd_derivs = [&](double x, double fx, std::array<double, 6>& out) {
     std::array<double, 12> d{}, e{};
     taylor(x, d);
@@ -303,14 +345,20 @@ double Model::log_likelihood(const Tail& t) const {
   if (!valid()) return -kInf;
   double s = 0.0;
   switch (f_) {
-    case Family::power_law: s = -p_[0] * t.s_log; break;
-    case Family::exp_cutoff: s = -p_[0] * t.s_log - p_[1] * t.s_x; break;
+    case Family::power_law:
+      s = -p_[0] * t.s_log;
+      break;
+    case Family::exp_cutoff:
+      s = -p_[0] * t.s_log - p_[1] * t.s_x;
+      break;
     case Family::lognormal: {
       const double mu = p_[0], s2 = 2.0 * p_[1] * p_[1];
       s = -t.s_log - (t.s_log2 - 2.0 * mu * t.s_log + t.n * mu * mu) / s2;
       break;
     }
-    case Family::exponential: s = -p_[0] * t.s_x; break;
+    case Family::exponential:
+      s = -p_[0] * t.s_x;
+      break;
     case Family::stretched_cutoff:
       for (std::size_t i = 0; i < t.v.size(); ++i) s += t.c[i] * h(t.v[i]);
       break;
@@ -323,7 +371,8 @@ double Model::log_likelihood(const Tail& t) const {
 Sampler::Sampler(const Model& m) : m_(m) {
   if (!m.valid()) throw std::invalid_argument("Sampler: the model cannot be normalised");
   const Support& s = m.support();
-  const bool simple = m.family() == Family::exponential || (m.family() == Family::power_law && !s.bounded());
+  const bool simple =
+      m.family() == Family::exponential || (m.family() == Family::power_law && !s.bounded());
   if (!s.discrete || simple) return;
   const double lnz = m.log_norm();
   double cum = 0.0;
@@ -343,7 +392,8 @@ Sampler::Sampler(const Model& m) : m_(m) {
     rest_ = std::exp(m.log_mass(k, s.xmax) - lnz);
     const double hi = s.bounded() ? s.xmax + 0.5 : s.xmax;
     cont_ = std::make_unique<Model>(m.family(), Support{false, k - 0.5, hi}, m.params());
-    if (!cont_->valid()) throw std::invalid_argument("Sampler: the tail of the model cannot be normalised");
+    if (!cont_->valid())
+      throw std::invalid_argument("Sampler: the tail of the model cannot be normalised");
   }
 }
 
@@ -394,7 +444,8 @@ double Sampler::operator()(Rng& rng) const {
   const Support& s = m_.support();
   const auto& p = m_.params();
   if (!s.discrete) {
-    if (m_.family() == Family::power_law && !s.bounded()) return sample_powerlaw_cont(rng, p[0], s.xmin);
+    if (m_.family() == Family::power_law && !s.bounded())
+      return sample_powerlaw_cont(rng, p[0], s.xmin);
     const double u = rng.uniform();
     if (m_.family() == Family::exponential) {
       const double w = s.bounded() ? -std::expm1(-p[0] * (s.xmax - s.xmin)) : 1.0;

@@ -29,11 +29,12 @@
 namespace crackle::analysis::fit {
 
 enum class Family { power_law, exp_cutoff, stretched_cutoff, lognormal, exponential };
-inline constexpr std::array<Family, 5> kFamilies = {Family::power_law, Family::exp_cutoff, Family::stretched_cutoff,
-                                                    Family::lognormal, Family::exponential};
+inline constexpr std::array<Family, 5> kFamilies = {Family::power_law, Family::exp_cutoff,
+                                                    Family::stretched_cutoff, Family::lognormal,
+                                                    Family::exponential};
 
-const char* family_name(Family f);    ///< "power_law", "power_law_exp_cutoff", ...
-const char* family_label(Family f);   ///< "power law", "PL x exp cutoff", ... (for the table)
+const char* family_name(Family f);   ///< "power_law", "power_law_exp_cutoff", ...
+const char* family_label(Family f);  ///< "power law", "PL x exp cutoff", ... (for the table)
 std::vector<std::string> param_names(Family f);
 Family family_from_name(const std::string& name);  ///< throws std::invalid_argument
 
@@ -47,7 +48,7 @@ struct Support {
 /// The samples inside a support, ties merged: unique values v (increasing) with counts c.
 struct Tail {
   std::vector<double> v, c;
-  std::vector<double> raw;  ///< every sample, sorted
+  std::vector<double> raw;                               ///< every sample, sorted
   double n = 0.0, s_log = 0.0, s_log2 = 0.0, s_x = 0.0;  ///< Σ ln x, Σ (ln x)², Σ x
 };
 /// The samples x with xmin ≤ x ≤ xmax.
@@ -63,7 +64,7 @@ class Model {
   /// ln Z; +∞ when the law cannot be normalised on the support (e.g. α ≤ 1 unbounded).
   [[nodiscard]] double log_norm() const { return lnz_; }
   [[nodiscard]] bool valid() const { return std::isfinite(lnz_); }
-  [[nodiscard]] double h(double x) const;           ///< unnormalised log density
+  [[nodiscard]] double h(double x) const;  ///< unnormalised log density
   [[nodiscard]] double log_pdf(double x) const { return h(x) - lnz_; }
   /// P(X ≤ x) for x in the support (discrete: x an integer).
   [[nodiscard]] double cdf(double x) const;
@@ -75,11 +76,11 @@ class Model {
   [[nodiscard]] double log_likelihood(const Tail& t) const;
 
  private:
-  double h_deriv(double x, int order) const;                    ///< h^{(order)}(x), order 1, 2
-  void taylor(double x, std::array<double, 12>& d) const;       ///< h^{(m)}(x)/m!, m = 1..11
-  double log_integral(double a, double b) const;                ///< continuous ln ∫_a^b e^h
-  double log_upper(double a) const;                             ///< ln ∫_a^∞ e^h
-  double log_sum(double a, double b) const;                     ///< discrete ln Σ_a^b e^{h(k)}
+  double h_deriv(double x, int order) const;               ///< h^{(order)}(x), order 1, 2
+  void taylor(double x, std::array<double, 12>& d) const;  ///< h^{(m)}(x)/m!, m = 1..11
+  double log_integral(double a, double b) const;           ///< continuous ln ∫_a^b e^h
+  double log_upper(double a) const;                        ///< ln ∫_a^∞ e^h
+  double log_sum(double a, double b) const;                ///< discrete ln Σ_a^b e^{h(k)}
   Family f_;
   Support s_;
   std::vector<double> p_;
@@ -98,11 +99,12 @@ class Sampler {
   double operator()(Rng& rng) const;
 
  private:
-  double continuous_inverse(double a, double b, double u) const;  ///< x in [a,b) with mass(a,x)/mass(a,b) = u
+  double continuous_inverse(double a, double b,
+                            double u) const;  ///< x in [a,b) with mass(a,x)/mass(a,b) = u
   Model m_;
-  std::vector<double> cdf_;   ///< table over xmin, xmin+1, ... (discrete, generic)
-  double rest_ = 0.0;         ///< mass beyond the table
-  double k_end_ = 0.0;        ///< first integer after the table
+  std::vector<double> cdf_;      ///< table over xmin, xmin+1, ... (discrete, generic)
+  double rest_ = 0.0;            ///< mass beyond the table
+  double k_end_ = 0.0;           ///< first integer after the table
   std::unique_ptr<Model> cont_;  ///< the same h on the continuous support, for the rest
 };
 

@@ -22,9 +22,12 @@ struct Case {
   std::size_t n, B;
 };
 
-/// Number of replicates (of 100) whose every parameter lies within 2 sd of the truth, per parameter.
+/// Number of replicates (of 100) whose every parameter lies within 2 sd of the truth, per
+/// parameter.
 std::vector<int> coverage(const Case& c, std::uint64_t seed) {
-  const Model gen(c.family, {c.discrete, c.xmin.value_or(1.0), std::numeric_limits<double>::infinity()}, c.truth);
+  const Model gen(c.family,
+                  {c.discrete, c.xmin.value_or(1.0), std::numeric_limits<double>::infinity()},
+                  c.truth);
   const Sampler s(gen);
   std::vector<int> hits(c.truth.size(), 0);
   for (std::uint64_t rep = 0; rep < 100; ++rep) {
@@ -55,18 +58,21 @@ std::vector<int> coverage(const Case& c, std::uint64_t seed) {
 }  // namespace
 
 TEST(FitCoverage, DiscretePowerLawWithKsXmin) {
-  for (const int h : coverage({Family::power_law, true, std::nullopt, {2.5}, 600, 40}, 1)) EXPECT_GE(h, 90) << "replicates of 100 within 2 bootstrap sd";
+  for (const int h : coverage({Family::power_law, true, std::nullopt, {2.5}, 600, 40}, 1))
+    EXPECT_GE(h, 90) << "replicates of 100 within 2 bootstrap sd";
 }
 
 TEST(FitCoverage, ContinuousPowerLawWithKsXmin) {
-  for (const int h : coverage({Family::power_law, false, std::nullopt, {2.2}, 600, 40}, 2)) EXPECT_GE(h, 90) << "replicates of 100 within 2 bootstrap sd";
+  for (const int h : coverage({Family::power_law, false, std::nullopt, {2.2}, 600, 40}, 2))
+    EXPECT_GE(h, 90) << "replicates of 100 within 2 bootstrap sd";
 }
 
 TEST(FitCoverage, DiscretePowerLawWithExponentialCutoff) {
-  for (const int h : coverage({Family::exp_cutoff, true, 1.0, {1.5, 0.01}, 1500, 30}, 3)) EXPECT_GE(h, 90) << "replicates of 100 within 2 bootstrap sd";
+  for (const int h : coverage({Family::exp_cutoff, true, 1.0, {1.5, 0.01}, 1500, 30}, 3))
+    EXPECT_GE(h, 90) << "replicates of 100 within 2 bootstrap sd";
 }
 
 TEST(FitCoverage, ContinuousPowerLawWithExponentialCutoff) {
-  for (const int h : coverage({Family::exp_cutoff, false, 1.0, {1.6, 0.02}, 1500, 30}, 4)) EXPECT_GE(h, 90) << "replicates of 100 within 2 bootstrap sd";
+  for (const int h : coverage({Family::exp_cutoff, false, 1.0, {1.6, 0.02}, 1500, 30}, 4))
+    EXPECT_GE(h, 90) << "replicates of 100 within 2 bootstrap sd";
 }
-

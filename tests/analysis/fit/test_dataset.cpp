@@ -32,10 +32,13 @@ std::string error_of(const std::function<void()>& f) {
   return "(no InputError)";
 }
 
-std::vector<double> powerlaw_sample(std::size_t n, double alpha, std::uint64_t seed, bool discrete) {
+std::vector<double> powerlaw_sample(std::size_t n, double alpha, std::uint64_t seed,
+                                    bool discrete) {
   Rng rng(seed);
   std::vector<double> x(n);
-  for (auto& v : x) v = discrete ? static_cast<double>(sample_zeta(rng, alpha, 1)) : sample_powerlaw_cont(rng, alpha, 1.0);
+  for (auto& v : x)
+    v = discrete ? static_cast<double>(sample_zeta(rng, alpha, 1))
+                 : sample_powerlaw_cont(rng, alpha, 1.0);
   return x;
 }
 
@@ -68,7 +71,9 @@ TEST(FitInput, OneNumberPerLineAndCsvColumns) {
 }
 
 TEST(FitInput, BadFilesNameTheLineAndWhatWasExpected) {
-  EXPECT_NE(error_of([] { read_sample("/nonexistent/x.txt"); }).find("/nonexistent/x.txt: no such file"), std::string::npos);
+  EXPECT_NE(
+      error_of([] { read_sample("/nonexistent/x.txt"); }).find("/nonexistent/x.txt: no such file"),
+      std::string::npos);
   auto p = write_file("text.txt", "1\n2\nthree\n");
   auto e = error_of([&] { read_sample(p.string()); });
   EXPECT_NE(e.find(":3: expected one number per line, got 'three'"), std::string::npos) << e;
@@ -93,16 +98,19 @@ TEST(FitDataset, BadDataAreRefusedWithTheLine) {
   o.bootstrap = 0;
   o.gof = 0;
   Sample s = as_sample({3, 4, -2, 5});
-  EXPECT_NE(error_of([&] { fit_dataset(s, o); }).find("synthetic:3: negative value -2"), std::string::npos);
+  EXPECT_NE(error_of([&] { fit_dataset(s, o); }).find("synthetic:3: negative value -2"),
+            std::string::npos);
   s = as_sample(std::vector<double>(50, 7.0));
   EXPECT_NE(error_of([&] { fit_dataset(s, o); }).find("all 50 values equal 7"), std::string::npos);
   s = as_sample({1, 2, 2.5, 3});
   o.discrete = true;
-  EXPECT_NE(error_of([&] { fit_dataset(s, o); }).find("synthetic:3: --discrete, but the value 2.5"), std::string::npos);
+  EXPECT_NE(error_of([&] { fit_dataset(s, o); }).find("synthetic:3: --discrete, but the value 2.5"),
+            std::string::npos);
   o.discrete.reset();
   s = as_sample(powerlaw_sample(200, 2.5, 3, true));
   o.xmin = 1e6;
-  EXPECT_NE(error_of([&] { fit_dataset(s, o); }).find("too few points above x_min = 1000000"), std::string::npos);
+  EXPECT_NE(error_of([&] { fit_dataset(s, o); }).find("too few points above x_min = 1000000"),
+            std::string::npos);
   o.xmin = 0.0;
   EXPECT_NE(error_of([&] { fit_dataset(s, o); }).find("--xmin 0"), std::string::npos);
   o.xmin.reset();
@@ -143,7 +151,8 @@ TEST(FitDataset, KsOfThePowerLawIsFitPowerlawsConvention) {
     EXPECT_EQ(r.xmin.value, ref.xmin);
     EXPECT_NEAR(r.models[0].params[0].value, ref.alpha, 1e-12);
     EXPECT_NEAR(r.models[0].ks, ref.ks, 1e-12);
-    EXPECT_NEAR(r.models[0].log_likelihood, ref.log_likelihood, 1e-8 * std::abs(ref.log_likelihood));
+    EXPECT_NEAR(r.models[0].log_likelihood, ref.log_likelihood,
+                1e-8 * std::abs(ref.log_likelihood));
   }
 }
 
@@ -152,7 +161,8 @@ TEST(FitDataset, BoundedSupportGivesAnalyzesFits) {
   // (what `crackle analyze` reports), the power law fit_bounded_powerlaw's.
   Rng rng(21);
   std::vector<double> w;
-  for (int k = 1; k <= 300; ++k) w.push_back(std::pow(k, -1.3) * std::exp(-std::pow(k / 30.0, 1.5)));
+  for (int k = 1; k <= 300; ++k)
+    w.push_back(std::pow(k, -1.3) * std::exp(-std::pow(k / 30.0, 1.5)));
   const DiscreteSampler ds(1, w);
   std::vector<double> x(3000);
   for (auto& v : x) v = static_cast<double>(ds(rng));
@@ -178,7 +188,8 @@ TEST(FitDataset, BoundedSupportGivesAnalyzesFits) {
   // A support longer than 1000 integers takes the generic fit (Euler–Maclaurin sums): the same
   // maximum of the same likelihood, up to the optimisers' tolerances.
   std::vector<double> w2;
-  for (int k = 1; k <= 3000; ++k) w2.push_back(std::pow(k, -1.4) * std::exp(-std::pow(k / 200.0, 0.8)));
+  for (int k = 1; k <= 3000; ++k)
+    w2.push_back(std::pow(k, -1.4) * std::exp(-std::pow(k / 200.0, 0.8)));
   const DiscreteSampler ds2(1, w2);
   std::vector<double> x2(3000);
   for (auto& v : x2) v = static_cast<double>(ds2(rng));
@@ -189,9 +200,12 @@ TEST(FitDataset, BoundedSupportGivesAnalyzesFits) {
   EXPECT_NEAR(r2.models[2].params[0].value, c2.tau, 1e-3);
   EXPECT_NEAR(r2.models[2].params[1].value, c2.b, 1e-3 * c2.b);
   EXPECT_NEAR(r2.models[2].params[2].value, c2.delta, 1e-3);
-  const CutoffFit t2 = fit_cutoff_int(std::vector<std::int64_t>(x2.begin(), x2.end()), 1, 3000, 1.0);
+  const CutoffFit t2 =
+      fit_cutoff_int(std::vector<std::int64_t>(x2.begin(), x2.end()), 1, 3000, 1.0);
   EXPECT_NEAR(r2.models[1].log_likelihood, t2.log_likelihood, 1e-6 * std::abs(t2.log_likelihood));
-  EXPECT_NEAR(r2.models[0].params[0].value, fit_bounded_powerlaw(std::vector<std::int64_t>(x2.begin(), x2.end()), 1, 3000).alpha, 1e-7);
+  EXPECT_NEAR(r2.models[0].params[0].value,
+              fit_bounded_powerlaw(std::vector<std::int64_t>(x2.begin(), x2.end()), 1, 3000).alpha,
+              1e-7);
   o.xmax = 300.0;
   // Bounded support with x_min from the scan: the truncated power law's KS at each candidate.
   o.xmin.reset();

@@ -29,8 +29,8 @@ TEST(FitModels, DiscreteNormalisationsMatchMpmath) {
   EXPECT_NEAR(std::exp(tpl.log_norm()), 0.1967472396936514, 1e-13);
   // §10.6, words x_min = 7, Z of the stretched cutoff (direct sums in the doc).
   const std::array<std::array<double, 4>, 3> words = {{{1.8, 500, 0.7, 0.238874550757708},
-                                                      {0.8, 50, 1.3, 2.9832917080542},
-                                                      {1.95, 1e4, 1.0, 0.176457264694804}}};
+                                                       {0.8, 50, 1.3, 2.9832917080542},
+                                                       {1.95, 1e4, 1.0, 0.176457264694804}}};
   for (const auto& w : words) {
     const Model m(Family::stretched_cutoff, {true, 7.0, kInf}, {w[0], w[1], w[2]});
     EXPECT_NEAR(std::exp(m.log_norm()) / w[3], 1.0, 1e-12) << w[0] << " " << w[1] << " " << w[2];
@@ -47,15 +47,20 @@ TEST(FitModels, EulerMaclaurinAgreesWithLongDirectSums) {
   // Bounded supports long enough to use Euler–Maclaurin at both ends, every family but the ones
   // with closed forms; the reference sums every term.
   const std::vector<std::pair<Family, std::vector<double>>> cases = {
-      {Family::power_law, {0.7}},          {Family::power_law, {2.5}},
-      {Family::exp_cutoff, {1.5, 1e-4}},   {Family::exp_cutoff, {-0.5, 3e-3}},
-      {Family::stretched_cutoff, {1.2, 3000.0, 0.6}}, {Family::stretched_cutoff, {0.5, 2e4, 2.0}},
-      {Family::lognormal, {2.0, 1.5}},     {Family::lognormal, {8.0, 0.7}}};
+      {Family::power_law, {0.7}},
+      {Family::power_law, {2.5}},
+      {Family::exp_cutoff, {1.5, 1e-4}},
+      {Family::exp_cutoff, {-0.5, 3e-3}},
+      {Family::stretched_cutoff, {1.2, 3000.0, 0.6}},
+      {Family::stretched_cutoff, {0.5, 2e4, 2.0}},
+      {Family::lognormal, {2.0, 1.5}},
+      {Family::lognormal, {8.0, 0.7}}};
   for (const auto& [f, p] : cases)
     for (const double a : {1.0, 13.0}) {
       const Model m(f, {true, a, 200000.0}, p);
       const double ref = direct_log_sum(m, a, 200000.0);
-      EXPECT_NEAR(m.log_norm(), ref, 1e-12 * std::max(1.0, std::abs(ref))) << family_name(f) << " a=" << a;
+      EXPECT_NEAR(m.log_norm(), ref, 1e-12 * std::max(1.0, std::abs(ref)))
+          << family_name(f) << " a=" << a;
       // CDF at an interior point: the direct partial sum.
       const double part = direct_log_sum(m, a, 5000.0);
       EXPECT_NEAR(m.cdf(5000.0), std::exp(part - m.log_norm()), 1e-12) << family_name(f);
@@ -74,13 +79,11 @@ TEST(FitModels, ContinuousMassesMatchQuadrature) {
   const Model b(Family::stretched_cutoff, {false, 230.0, kInf}, {2.0, 5000.0, 1.0});
   EXPECT_NEAR(std::exp(b.log_norm()), 0.00364288144158134, 1e-15);
   // Bounded supports: Simpson in ln x on [2, 500] for every family.
-  const std::vector<std::pair<Family, std::vector<double>>> cases = {{Family::power_law, {0.6}},
-                                                                     {Family::power_law, {2.2}},
-                                                                     {Family::exp_cutoff, {1.4, 0.01}},
-                                                                     {Family::stretched_cutoff, {1.1, 80.0, 1.7}},
-                                                                     {Family::lognormal, {-3.0, 1.2}},
-                                                                     {Family::lognormal, {3.0, 0.5}},
-                                                                     {Family::exponential, {0.02}}};
+  const std::vector<std::pair<Family, std::vector<double>>> cases = {
+      {Family::power_law, {0.6}},        {Family::power_law, {2.2}},
+      {Family::exp_cutoff, {1.4, 0.01}}, {Family::stretched_cutoff, {1.1, 80.0, 1.7}},
+      {Family::lognormal, {-3.0, 1.2}},  {Family::lognormal, {3.0, 0.5}},
+      {Family::exponential, {0.02}}};
   for (const auto& [f, p] : cases) {
     const Model m(f, {false, 2.0, 500.0}, p);
     const int M = 20000;
@@ -96,7 +99,8 @@ TEST(FitModels, ContinuousMassesMatchQuadrature) {
   // Lognormal far in its upper tail: ln erfc without underflow (z ≈ 40).
   const Model far(Family::lognormal, {false, 1e25, kInf}, {0.0, 1.0});
   EXPECT_TRUE(std::isfinite(far.log_norm()));
-  EXPECT_NEAR(far.cdf(1.01e25), 1.0 - std::exp(far.log_mass(1.01e25, kInf) - far.log_norm()), 1e-12);
+  EXPECT_NEAR(far.cdf(1.01e25), 1.0 - std::exp(far.log_mass(1.01e25, kInf) - far.log_norm()),
+              1e-12);
 }
 
 TEST(FitModels, SamplersPassAKsTestAgainstTheirCdf) {
@@ -131,6 +135,7 @@ TEST(FitModels, SamplersPassAKsTestAgainstTheirCdf) {
       }
     }
     const Tail t = make_tail(x, m.support());
-    EXPECT_LT(ks_distance(m, t), 1.63 / std::sqrt(20000.0)) << family_name(f) << (disc ? " discrete" : " continuous");
+    EXPECT_LT(ks_distance(m, t), 1.63 / std::sqrt(20000.0))
+        << family_name(f) << (disc ? " discrete" : " continuous");
   }
 }

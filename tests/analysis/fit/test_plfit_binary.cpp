@@ -53,7 +53,8 @@ std::string find_ref(const std::string& rel) {
 /// A scaled copy for plfit (which has no scale option).
 std::string scaled_copy(const std::string& file, double scale) {
   if (scale == 1.0) return file;
-  const fs::path tmp = fs::temp_directory_path() / ("crackle_fit_plfit_" + fs::path(file).filename().string());
+  const fs::path tmp =
+      fs::temp_directory_path() / ("crackle_fit_plfit_" + fs::path(file).filename().string());
   std::ofstream f(tmp);
   f.precision(17);
   for (const double v : read_numbers(file)) f << v * scale << '\n';
@@ -64,7 +65,8 @@ std::string scaled_copy(const std::string& file, double scale) {
 class FitVsPlfit : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!fs::exists(kPlfit)) GTEST_SKIP() << "plfit not installed (.ci/install-deps.sh installs it)";
+    if (!fs::exists(kPlfit))
+      GTEST_SKIP() << "plfit not installed (.ci/install-deps.sh installs it)";
   }
 };
 
@@ -74,12 +76,13 @@ TEST_F(FitVsPlfit, EveryReferenceFile) {
     double scale;
     bool discrete;
   };
-  const F files[] = {{"clauset2009/words.txt", 1, true},          {"clauset2009/terrorism.txt", 1, true},
-                     {"clauset2009/blackouts.txt", 1e-3, false},  {"clauset2009/cities.txt", 1e-3, false},
-                     {"clauset2009/flares.txt", 1, false},        {"clauset2009/fires.txt", 1, false},
-                     {"plfit/discrete_data.txt", 1, true},        {"plfit/continuous_data.txt", 1, false},
-                     {"plfit/celegans-indegree.dat", 1, true},    {"plfit/celegans-outdegree.dat", 1, true},
-                     {"plfit/celegans-totaldegree.dat", 1, true}, {"plfit/condmat2005-degree.dat", 1, true}};
+  const F files[] = {
+      {"clauset2009/words.txt", 1, true},          {"clauset2009/terrorism.txt", 1, true},
+      {"clauset2009/blackouts.txt", 1e-3, false},  {"clauset2009/cities.txt", 1e-3, false},
+      {"clauset2009/flares.txt", 1, false},        {"clauset2009/fires.txt", 1, false},
+      {"plfit/discrete_data.txt", 1, true},        {"plfit/continuous_data.txt", 1, false},
+      {"plfit/celegans-indegree.dat", 1, true},    {"plfit/celegans-outdegree.dat", 1, true},
+      {"plfit/celegans-totaldegree.dat", 1, true}, {"plfit/condmat2005-degree.dat", 1, true}};
   int compared = 0;
   for (const auto& f : files) {
     const std::string path = find_ref(f.rel);
@@ -111,7 +114,8 @@ TEST_F(FitVsPlfit, EveryReferenceFile) {
 TEST_F(FitVsPlfit, BlackoutsPValue) {
   const std::string path = find_ref("clauset2009/blackouts.txt");
   const std::string pf = scaled_copy(path, 1e-3);
-  const PlfitOut o = run_plfit(pf, "-c -p exact -s 42");  // plfit's default precision 0.01: 2500 replicates
+  const PlfitOut o =
+      run_plfit(pf, "-c -p exact -s 42");  // plfit's default precision 0.01: 2500 replicates
   fs::remove(pf);
   ASSERT_TRUE(std::isfinite(o.p));
   FitOptions opt;

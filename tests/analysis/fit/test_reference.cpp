@@ -20,9 +20,12 @@ namespace {
 std::string ref(const std::string& rel) {
   return std::string(CRACKLE_SOURCE_DIR) + "/tests/data/statistics_reference/" + rel;
 }
-std::string shared_ref(const std::string& rel) { return std::string(CRACKLE_SHARED_DIR) + "/statistics_reference/" + rel; }
+std::string shared_ref(const std::string& rel) {
+  return std::string(CRACKLE_SHARED_DIR) + "/statistics_reference/" + rel;
+}
 
-FitResult run(const std::string& path, double scale, std::optional<bool> discrete, std::size_t gof = 0,
+FitResult run(const std::string& path, double scale, std::optional<bool> discrete,
+              std::size_t gof = 0,
               std::vector<Family> models = {kFamilies.begin(), kFamilies.end()}) {
   FitOptions o;
   o.scale = scale;
@@ -46,8 +49,8 @@ const Comparison& comparison(const FitResult& r, Family a, Family b) {
   throw std::runtime_error("comparison missing");
 }
 
-void expect_row(const FitResult& r, double pub_xmin, double pub_xmin_sd, double pub_alpha, double pub_alpha_tol,
-                double xmin, double alpha, double n_tail, double D) {
+void expect_row(const FitResult& r, double pub_xmin, double pub_xmin_sd, double pub_alpha,
+                double pub_alpha_tol, double xmin, double alpha, double n_tail, double D) {
   const auto& pl = model(r, Family::power_law);
   ASSERT_TRUE(pl.ok) << pl.error;
   EXPECT_NEAR(r.xmin.value, pub_xmin, pub_xmin_sd);
@@ -135,21 +138,24 @@ TEST(FitTable61, BlackoutsContinuousAlternativesAndP) {
 }
 
 TEST(FitTable61, CitiesContinuous) {
-  const auto r = run(ref("clauset2009/cities.txt"), 1e-3, false, 0, {Family::power_law, Family::exponential});
+  const auto r =
+      run(ref("clauset2009/cities.txt"), 1e-3, false, 0, {Family::power_law, Family::exponential});
   expect_row(r, 52.46, 11.88, 2.37, 0.08, 52.457, 2.369952, 580, 0.018848);
   EXPECT_NEAR(model(r, Family::power_law).log_likelihood, -3117.5989, 1e-3);
 }
 
 TEST(FitTable61, FlaresContinuous) {
   // Integer-valued but continuous (pitfall 21): --continuous.
-  const auto r = run(ref("clauset2009/flares.txt"), 1.0, false, 0, {Family::power_law, Family::exponential});
+  const auto r =
+      run(ref("clauset2009/flares.txt"), 1.0, false, 0, {Family::power_law, Family::exponential});
   expect_row(r, 323, 89, 1.79, 0.02, 323, 1.788407, 1711, 0.008293);
   EXPECT_NEAR(model(r, Family::power_law).log_likelihood, -14173.5362, 1e-3);
 }
 
 TEST(FitTable61, FiresContinuous) {
   const std::string f = shared_ref("clauset2009/fires.txt");
-  if (!std::filesystem::exists(f)) GTEST_SKIP() << f << " absent (not copied into tests/data: 1 MB)";
+  if (!std::filesystem::exists(f))
+    GTEST_SKIP() << f << " absent (not copied into tests/data: 1 MB)";
   const auto r = run(f, 1.0, std::nullopt, 0, {Family::power_law, Family::exponential});
   EXPECT_FALSE(r.discrete);
   expect_row(r, 6324, 3487, 2.2, 0.3, 6324, 2.163629, 521, 0.035698);
@@ -209,8 +215,9 @@ TEST(FitPlfitData, SyntheticAndNetworkFiles) {
 TEST(FitPlfitData, OtherCelegansFilesAgainstPlfitTests) {
   // plfit's test suite (§10.2): α to its printed 5 digits, x_min exactly, L to 1e−4, D to 1e−4
   // (the suite's D uses plfit's KS; ours differs in the 4th digit for indegree, §10.2).
-  const std::pair<const char*, std::array<double, 3>> files[] = {{"plfit/celegans-outdegree.dat", {3.3778, 11, -232.80207}},
-                                                                 {"plfit/celegans-totaldegree.dat", {3.29264, 18, -315.78214}}};
+  const std::pair<const char*, std::array<double, 3>> files[] = {
+      {"plfit/celegans-outdegree.dat", {3.3778, 11, -232.80207}},
+      {"plfit/celegans-totaldegree.dat", {3.29264, 18, -315.78214}}};
   for (const auto& [rel, e] : files) {
     const std::string f = shared_ref(rel);
     if (!std::filesystem::exists(f)) GTEST_SKIP() << f << " absent";
