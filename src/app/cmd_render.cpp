@@ -14,7 +14,7 @@
 
 #include "analysis/events_io.hpp"
 #include "app/commands.hpp"
-#include "app/progress.hpp"
+#include "run/progress.hpp"
 #include "io/output_dir.hpp"
 #include "io/vtk_read.hpp"
 #include "model/build.hpp"
@@ -120,7 +120,7 @@ int cmd_render(const RenderCliOptions& opt) {
     std::fprintf(stderr, "crackle render: %zu frames of %s (%zu grains, %zu beams) at %lldx%lld\n", total,
                  dir.c_str(), sp.grains.size(), sp.beams.size(), static_cast<long long>(def.render.width),
                  static_cast<long long>(def.render.height));
-  Progress progress(opt.quiet);
+  run::Progress progress(opt.quiet);
   for (std::size_t k = 0; k < total; ++k) {
     if (k > 0) snap = io::read_snapshot(dir, k, sp);
     // The history the live frame had: every sample up to this snapshot's step.

@@ -4,7 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.hpp"
-#include "app/summary.hpp"
+#include "run/summary.hpp"
 #include "io/output_dir.hpp"
 #include "io/vtk_specimen.hpp"
 #include "model/build.hpp"
@@ -56,7 +56,7 @@ int cmd_specimen(const CommonOptions& opt) {
   io::write_text_atomic(out.path() / "scene.toml", scene::to_toml(def));
   io::write_specimen_vtu(sp, out.path(),
                          io::vtu_options(def.output.vtu_layout, def.output.vtu_compression));
-  nlohmann::json j = specimen_summary(sp);
+  nlohmann::json j = run::specimen_summary(sp);
   j["scene"] = def.run.name;
   io::write_text_atomic(out.path() / "summary.json", j.dump(2) + "\n");
   out.commit();

@@ -56,7 +56,7 @@ std::vector<fs::path> compared_files(const fs::path& run) {
   return files;
 }
 
-/// A kill: what triggers it (the test hooks of src/app/cmd_run.cpp) and the threads of the
+/// A kill: what triggers it (the test hooks of src/run/run.cpp) and the threads of the
 /// process that is killed. Each is placed after the state the run has reached (its checkpoint's
 /// work units and breaks), so that it fires:
 ///  - call: at a work unit (step or equilibrium) drawn at random in the next third of the rest;

@@ -7,7 +7,7 @@
 #include <string>
 #include <unistd.h>
 
-namespace crackle::app {
+namespace crackle::run {
 
 class Progress {
  public:
@@ -43,4 +43,4 @@ class Progress {
   Clock::time_point start_, last_;
 };
 
-}  // namespace crackle::app
+}  // namespace crackle::run
