@@ -1,5 +1,7 @@
 # The accuracy-versus-cost study of `crackle accuracy` (issue 6; a library since issue 19): its
-# plan (settings × seeds, each a set of scene overrides), the observables of one run, and the
-# analysis against the reference with the seed scatter. The runs go through src/ensemble.
+# plan (settings × seeds, each a set of scene overrides), the observables of one run, the
+# analysis against the reference with the seed scatter (study.cpp), and the study folder: the runs
+# still to do and the report (report.cpp). The runs go through src/ensemble, launched by
+# cmd_accuracy.cpp.
 crackle_library(crackle_accuracy)
-target_link_libraries(crackle_accuracy PUBLIC crackle_analysis crackle_scene crackle_physics nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
+target_link_libraries(crackle_accuracy PUBLIC crackle_analysis crackle_scene crackle_physics nlohmann_json::nlohmann_json PRIVATE crackle_io crackle_ensemble fmt::fmt)
