@@ -4,7 +4,7 @@
 //   static const RegisterCommand reg{{"run", "simulate ...", 20, [](CLI::App& sub) {
 //     auto opt = std::make_shared<CommonOptions>();
 //     add_scene_options(sub, *opt);
-//     return [opt] { return cmd_run(*opt); };
+//     return std::function<int()>([opt] { return cmd_run(*opt); });
 //   }}};
 //
 // A command returns the process exit code: 0 success, 1 runtime failure, 2 bad input
@@ -27,6 +27,13 @@ struct Command {
 };
 
 std::vector<Command>& command_registry();
+
+/// A command as main() holds it after setup: its subcommand and the action its setup returned,
+/// run when CLI11 has parsed that subcommand.
+struct Action {
+  CLI::App* sub = nullptr;
+  std::function<int()> run;
+};
 
 struct RegisterCommand {
   explicit RegisterCommand(Command c) { command_registry().push_back(std::move(c)); }

@@ -34,10 +34,10 @@ int main(int argc, char** argv) {
 
   auto commands = command_registry();
   std::sort(commands.begin(), commands.end(), [](const Command& a, const Command& b) { return a.order < b.order; });
-  std::vector<std::pair<CLI::App*, std::function<int()>>> actions;
+  std::vector<Action> actions;
   for (const auto& c : commands) {
     CLI::App* sub = app.add_subcommand(c.name, c.help);
-    actions.emplace_back(sub, c.setup(*sub));
+    actions.push_back(Action{sub, c.setup(*sub)});
   }
   try {
     app.parse(argc, argv);
@@ -46,8 +46,8 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
   try {
-    for (auto& [sub, action] : actions)
-      if (sub->parsed()) return action();
+    for (const Action& a : actions)
+      if (a.sub->parsed()) return a.run();
   } catch (const crackle::scene::SceneError& e) {
     std::fprintf(stderr, "crackle: error: %s\n", e.what());
     return 2;
