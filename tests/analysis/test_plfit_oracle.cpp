@@ -12,32 +12,14 @@
 #include "analysis/fit_powerlaw.hpp"
 #include "test_helpers.hpp"
 
+#include "plfit_cli.hpp"
+
 using namespace crackle::analysis;
 
 namespace {
-constexpr const char* kPlfit = "/usr/bin/plfit";
-
-struct PlfitOut {
-  char kind = '?';
-  double alpha = 0, xmin = 0, L = 0, D = 0;
-};
-
-PlfitOut run_plfit(const std::string& file, const std::string& flags = "") {
-  const std::string cmd = std::string(kPlfit) + " -b " + flags + " '" + file + "'";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return {};
-  std::string out;
-  char buf[512];
-  while (fgets(buf, sizeof buf, p)) out += buf;
-  pclose(p);
-  // "file: D alpha xmin L D p"
-  const auto colon = out.rfind(": ");
-  PlfitOut r;
-  if (colon == std::string::npos) return r;
-  std::istringstream is(out.substr(colon + 2));
-  is >> r.kind >> r.alpha >> r.xmin >> r.L >> r.D;
-  return r;
-}
+using crackle::test::kPlfit;
+using crackle::test::PlfitOut;
+using crackle::test::run_plfit;
 }  // namespace
 
 class PlfitOracle : public ::testing::Test {

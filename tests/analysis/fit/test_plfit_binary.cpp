@@ -14,35 +14,16 @@
 #include "analysis/events_io.hpp"
 #include "analysis/fit/dataset.hpp"
 
+#include "plfit_cli.hpp"
+
 using namespace crackle::analysis;
 using namespace crackle::analysis::fit;
 namespace fs = std::filesystem;
 
 namespace {
-constexpr const char* kPlfit = "/usr/bin/plfit";
-
-struct PlfitOut {
-  char kind = '?';
-  double alpha = 0, xmin = 0, L = 0, D = 0, p = 0;
-};
-
-PlfitOut run_plfit(const std::string& file, const std::string& flags) {
-  const std::string cmd = std::string(kPlfit) + " -b " + flags + " '" + file + "'";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return {};
-  std::string out;
-  char buf[512];
-  while (fgets(buf, sizeof buf, p)) out += buf;
-  pclose(p);
-  PlfitOut r;
-  const auto colon = out.rfind(": ");
-  if (colon == std::string::npos) return r;
-  std::istringstream is(out.substr(colon + 2));
-  std::string ps;
-  is >> r.kind >> r.alpha >> r.xmin >> r.L >> r.D >> ps;
-  r.p = ps == "nan" ? std::nan("") : std::atof(ps.c_str());
-  return r;
-}
+using crackle::test::kPlfit;
+using crackle::test::PlfitOut;
+using crackle::test::run_plfit;
 
 std::string find_ref(const std::string& rel) {
   const std::string a = std::string(CRACKLE_SOURCE_DIR) + "/tests/data/statistics_reference/" + rel;
@@ -111,41 +92,37 @@ TEST_F(FitVsPlfit, EveryReferenceFile) {
   EXPECT_GE(compared, 10);
 }
 
+/// Our power-law p-value (gof replicates) against plfit's exact bootstrap (plfit_reps replicates)
+/// on the same file: within 3 standard deviations of the difference of two binomial estimates.
+static void expect_same_p(const PlfitOut& o, std::size_t plfit_reps, const std::string& path, bool discrete, double scale,
+                          std::size_t gof, std::uint64_t seed) {
+  ASSERT_TRUE(std::isfinite(o.p)) << path;
+  FitOptions opt;
+  opt.scale = scale;
+  opt.discrete = discrete;
+  opt.bootstrap = 0;
+  opt.gof = gof;
+  opt.seed = seed;
+  opt.models = {Family::power_law};
+  const FitResult r = fit_dataset(read_sample(path), opt);
+  const double p = r.models.front().p;
+  const double sd = std::sqrt(o.p * (1.0 - o.p) * (1.0 / static_cast<double>(gof) + 1.0 / static_cast<double>(plfit_reps)));
+  EXPECT_NEAR(p, o.p, 3.0 * sd) << path << ": plfit p = " << o.p;
+}
+
 TEST_F(FitVsPlfit, BlackoutsPValue) {
   const std::string path = find_ref("clauset2009/blackouts.txt");
   const std::string pf = scaled_copy(path, 1e-3);
   const PlfitOut o =
       run_plfit(pf, "-c -p exact -s 42");  // plfit's default precision 0.01: 2500 replicates
   fs::remove(pf);
-  ASSERT_TRUE(std::isfinite(o.p));
-  FitOptions opt;
-  opt.scale = 1e-3;
-  opt.discrete = false;
-  opt.bootstrap = 0;
-  opt.gof = 400;
-  opt.seed = 7;
-  opt.models = {Family::power_law};
-  const FitResult r = fit_dataset(read_sample(path), opt);
-  const double p = r.models.front().p;
-  const double sd = std::sqrt(o.p * (1.0 - o.p) * (1.0 / 400.0 + 1.0 / 2500.0));
-  EXPECT_NEAR(p, o.p, 3.0 * sd) << "plfit p = " << o.p;
+  expect_same_p(o, 2500, path, false, 1e-3, 400, 7);
 }
 
 TEST_F(FitVsPlfit, DiscretePValues) {
   // words and terrorism: plfit -p exact with -e 0.03 (278 replicates) against ours with B = 200.
   for (const char* rel : {"clauset2009/words.txt", "clauset2009/terrorism.txt"}) {
     const std::string path = find_ref(rel);
-    const PlfitOut o = run_plfit(path, "-p exact -e 0.03 -s 42");
-    ASSERT_TRUE(std::isfinite(o.p)) << rel;
-    FitOptions opt;
-    opt.discrete = true;
-    opt.bootstrap = 0;
-    opt.gof = 200;
-    opt.seed = 8;
-    opt.models = {Family::power_law};
-    const FitResult r = fit_dataset(read_sample(path), opt);
-    const double p = r.models.front().p;
-    const double sd = std::sqrt(o.p * (1.0 - o.p) * (1.0 / 200.0 + 1.0 / 278.0));
-    EXPECT_NEAR(p, o.p, 3.0 * sd) << rel << ": plfit p = " << o.p;
+    expect_same_p(run_plfit(path, "-p exact -e 0.03 -s 42"), 278, path, true, 1.0, 200, 8);
   }
 }
