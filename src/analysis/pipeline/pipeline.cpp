@@ -28,6 +28,7 @@
 #include "analysis/pipeline/fits.hpp"
 #include "analysis/pipeline/strata.hpp"
 #include "analysis/pipeline/tables.hpp"
+#include "scene/scene.hpp"
 
 namespace crackle::pipeline {
 
@@ -950,8 +951,10 @@ json run_pipeline(const std::vector<RunData>& runs, const PipelineOptions& opt, 
   j["definitions"] = {
       {"burst", "consecutive breaks with t_{i+1} - t_i < t_corr (t_corr = analysis.t_corr [τ] if set, else analysis.t_corr_steps Δt)"},
       {"coherence_filter", "bursts with h/Δ > analysis.coherence l_p removed; singletons always kept"},
-      {"force_peak", "the largest force (equilibria when quasi-static, else the smoothed curve) before the force first falls below "
-                     "(1 - peak_drop) × its maximum so far (options.peak_drop, 0 = each run's analysis.peak_drop, default 0.5)"},
+      {"force_peak", fmt::format("the largest force (equilibria when quasi-static, else the smoothed curve) before the force first "
+                                 "falls below (1 - peak_drop) × its maximum so far (options.peak_drop, 0 = each run's "
+                                 "analysis.peak_drop, default {:g})",
+                                 scene::AnalysisDef{}.peak_drop)},
       {"waiting_time", "end of one burst to the start of the next, on the unfiltered sequence; fits on T ≥ T_min"},
       {"limit", "stretching when breaking.lambda_eps < 1, otherwise bending"},
       {"disorder_pools", fmt::format("high: m ≤ {:g}; low: m > {:g}; all", opt.high_disorder_m, opt.high_disorder_m)},
