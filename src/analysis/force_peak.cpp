@@ -26,7 +26,8 @@ std::size_t auto_window(std::size_t n_samples) {
   return 2 * half + 1;
 }
 
-ForcePeak force_peak(const std::vector<model::ForceSample>& samples, std::size_t w, ForceSignal signal, double drop) {
+ForcePeak force_peak(const std::vector<model::ForceSample>& samples, std::size_t w, ForceSignal signal, double drop,
+                     double cut_t) {
   if (samples.empty()) throw std::invalid_argument("force_peak: empty force series");
   if (!(drop > 0.0 && drop <= 1.0)) throw std::invalid_argument("force_peak: drop must lie in (0, 1]");
   std::vector<double> f(samples.size());
@@ -50,6 +51,10 @@ ForcePeak force_peak(const std::vector<model::ForceSample>& samples, std::size_t
   bool first = true;
   for (std::size_t i = 0; i < cand.size(); ++i) {
     if (std::isnan(cand[i])) continue;
+    if (samples[i].t > cut_t && !first) {
+      p.cut = true;
+      break;
+    }
     if (drop < 1.0 && !first && p.force > 0.0 && cand[i] < (1.0 - drop) * p.force) p.dropped = true;
     if (p.dropped) {
       p.force_after = std::max(p.force_after, cand[i]);
@@ -66,6 +71,42 @@ ForcePeak force_peak(const std::vector<model::ForceSample>& samples, std::size_t
   p.step = samples[p.index].step;
   p.deflection = samples[p.index].deflection;
   return p;
+}
+
+std::optional<LargeAvalanche> first_large_avalanche(const std::vector<model::ForceSample>& samples,
+                                                    const std::vector<model::BreakEvent>& events,
+                                                    std::size_t n_beams, double fraction) {
+  if (!(fraction >= 0.0 && fraction <= 1.0)) throw std::invalid_argument("first_large_avalanche: fraction must lie in [0, 1]");
+  if (n_beams == 0) throw std::invalid_argument("first_large_avalanche: n_beams must be > 0");
+  if (fraction == 0.0) return std::nullopt;
+  // The break points: equilibria at a deflection beyond the previous equilibrium's.
+  std::vector<double> starts;
+  double last_d = -std::numeric_limits<double>::infinity();
+  for (const auto& s : samples) {
+    if (!s.equilibrium) continue;
+    if (s.deflection > last_d) starts.push_back(s.t);
+    last_d = std::max(last_d, s.deflection);
+  }
+  if (starts.empty()) return std::nullopt;
+  const double need = fraction * static_cast<double>(n_beams);
+  std::size_t e = 0;
+  for (std::size_t k = 0; k < starts.size(); ++k) {
+    const double end = k + 1 < starts.size() ? starts[k + 1] : std::numeric_limits<double>::infinity();
+    while (e < events.size() && events[e].t <= starts[k]) ++e;  // before this avalanche (none in a sorted log)
+    std::size_t n = 0;
+    while (e < events.size() && events[e].t <= end) {
+      ++n;
+      ++e;
+    }
+    if (static_cast<double>(n) >= need && n > 0) return LargeAvalanche{starts[k], n};
+  }
+  return std::nullopt;
+}
+
+ForcePeak run_force_peak(const std::vector<model::ForceSample>& samples, const std::vector<model::BreakEvent>& events,
+                         std::size_t n_beams, std::size_t w, double drop, double avalanche) {
+  const auto big = first_large_avalanche(samples, events, n_beams, avalanche);
+  return force_peak(samples, w, ForceSignal::elastic, drop, big ? big->t : std::numeric_limits<double>::infinity());
 }
 
 double damage_at(const std::vector<model::BreakEvent>& events, double t_peak, std::size_t n_beams) {

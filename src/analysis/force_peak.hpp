@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cstddef>
+#include <limits>
+#include <optional>
 #include <vector>
 
 #include "model/events.hpp"
@@ -32,6 +34,7 @@ struct ForcePeak {
   std::size_t window = 1;     ///< the w used
   bool dropped = false;       ///< the scan stopped at a drop of the force below (1 − drop) × its running maximum
   double force_after = 0.0;   ///< largest candidate force after that drop (0 if none): a post-failure rise
+  bool cut = false;           ///< the scan ended at cut_t (the first large avalanche, see first_large_avalanche)
 };
 
 /// Peak of the constitutive curve: the largest candidate force before the first candidate below
@@ -40,9 +43,33 @@ struct ForcePeak {
 /// auto_window(n)), or, in a series with equilibrium samples (quasi-static driving), the
 /// equilibrium forces unsmoothed (window 1): D(t_peak) then counts the breaks before the
 /// avalanche that starts there. drop = 1 gives the largest force of the whole run. The first
-/// maximum wins ties. Throws std::invalid_argument for an empty series or a drop outside (0, 1].
+/// maximum wins ties. Candidates later than cut_t are not looked at (the first large avalanche,
+/// docs/model.md #33: first_large_avalanche); a candidate at cut_t is. Throws
+/// std::invalid_argument for an empty series or a drop outside (0, 1].
 ForcePeak force_peak(const std::vector<model::ForceSample>& samples, std::size_t w = 0,
-                     ForceSignal signal = ForceSignal::elastic, double drop = 1.0);
+                     ForceSignal signal = ForceSignal::elastic, double drop = 1.0,
+                     double cut_t = std::numeric_limits<double>::infinity());
+
+/// The first avalanche of a quasi-static run that breaks at least fraction × n_beams weak-line
+/// beams (docs/model.md #33). An avalanche is what one load advance sets off: the breaks after
+/// an equilibrium at a deflection larger than the equilibrium before it (the break point that
+/// the plate was advanced to) and up to the next such equilibrium, restarts at the same δ
+/// included. Returns the time of its break point, or nothing when the series has no equilibria
+/// (dynamic driving), fraction is 0 (the rule is off), or no avalanche is that large.
+/// Throws std::invalid_argument for a fraction outside [0, 1] or n_beams = 0.
+struct LargeAvalanche {
+  double t = 0.0;             ///< time of the equilibrium it starts from (the candidates end there)
+  std::size_t breaks = 0;     ///< its size
+};
+std::optional<LargeAvalanche> first_large_avalanche(const std::vector<model::ForceSample>& samples,
+                                                    const std::vector<model::BreakEvent>& events,
+                                                    std::size_t n_beams, double fraction);
+
+/// A run's force peak by both rules (docs/model.md #32 and #33): force_peak of the elastic force
+/// with the drop rule, its candidates ending at the first avalanche that breaks at least
+/// avalanche × n_beams beams (0: no such end). What summary.json and `crackle analyze` report.
+ForcePeak run_force_peak(const std::vector<model::ForceSample>& samples, const std::vector<model::BreakEvent>& events,
+                         std::size_t n_beams, std::size_t w, double drop, double avalanche);
 
 /// Damage at the peak: D = #{breaks with t ≤ t_peak} / N, with N the number of weak-line beams.
 double damage_at(const std::vector<model::BreakEvent>& events, double t_peak, std::size_t n_beams);

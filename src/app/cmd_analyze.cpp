@@ -46,7 +46,8 @@ int cmd_analyze(AnalyzeOptions opt) {
   auto worker = [&] {
     for (std::size_t i = next++; i < dirs.size(); i = next++) {
       try {
-        runs[i] = pipeline::load_run(dirs[i], root, opt.pipe.curve_points, opt.pipe.t_corr, opt.pipe.peak_drop);
+        runs[i] = pipeline::load_run(dirs[i], root, opt.pipe.curve_points, opt.pipe.t_corr, opt.pipe.peak_drop,
+                                     opt.pipe.peak_avalanche);
       } catch (const std::exception& e) {
         errors[i] = e.what();
       }
@@ -117,6 +118,11 @@ const RegisterCommand reg_analyze{
                       "1 = the largest force of the run (0 = each run's analysis.peak_drop; docs/model.md #32)")
            ->capture_default_str()
            ->check(CLI::Range(0.0, 1.0));
+       sub.add_option("--peak-avalanche", opt->pipe.peak_avalanche,
+                      "quasi-static runs: the force peak is also before the first avalanche that breaks at least X of the "
+                      "weak line; 0 = no such end (-1 = each run's analysis.peak_avalanche; docs/model.md #33)")
+           ->capture_default_str()
+           ->check(CLI::Range(-1.0, 1.0));
        sub.add_flag("--t-min-at-tcorr", opt->t_min_at_tcorr,
                     "fit waiting times from factor * t_corr, not from the mode of P(T) (default: the larger)");
        sub.add_option("-j,--threads", opt->pipe.threads, "threads (0 = all cores)")->capture_default_str();

@@ -45,6 +45,13 @@ void QuasiStaticDriver::state(model::StateArchive& ar) {
   ar.pod(tail_force_);
   ar.pod(tail_steps_);
   ar.pod(resumes_);
+  for (bool* b : {&peak_.any, &peak_.fixed, &peak_.group}) {
+    auto v = static_cast<std::uint8_t>(*b);
+    ar.pod(v);
+    *b = v != 0;
+  }
+  for (double* x : {&peak_.force, &peak_.deflection, &peak_.last_d, &peak_.group_force, &peak_.group_deflection}) ar.pod(*x);
+  ar.pod(peak_.group_events);
 }
 
 bool QuasiStaticDriver::fail(const std::string& what) {
@@ -77,6 +84,61 @@ bool QuasiStaticDriver::fail(const std::string& what) {
 }
 
 QuasiStaticDriver::Did QuasiStaticDriver::advance() {
+  const Did did = advance_once();
+  if (did == Did::equilibrium && !w_.finished()) note_equilibrium();  // an equilibrium row of force.csv
+  return did;
+}
+
+void QuasiStaticDriver::note_equilibrium() {
+  PeakTrack& p = peak_;
+  if (p.fixed) return;
+  const double f = w_.force_sample().f_elastic, d = w_.deflection();
+  const std::size_t events = w_.events().size();
+  const double need = def_.analysis.peak_avalanche * static_cast<double>(w_.breakable_count());
+  // The avalanche that started at the last break point has broken at least peak_avalanche of the
+  // weak line: the peak is the best candidate up to that break point (analysis::first_large_avalanche).
+  if (p.group && def_.analysis.peak_avalanche > 0.0 && events > p.group_events &&
+      static_cast<double>(events - p.group_events) >= need) {
+    p.fixed = true;
+    p.force = p.group_force;
+    p.deflection = p.group_deflection;
+    return;
+  }
+  const bool break_point = !p.any || d > p.last_d;
+  p.last_d = std::max(p.last_d, d);
+  const double drop = def_.analysis.peak_drop;
+  if (p.any && drop < 1.0 && p.force > 0.0 && f < (1.0 - drop) * p.force) {  // analysis::force_peak's drop rule
+    p.fixed = true;
+    return;
+  }
+  if (!p.any || f > p.force) {
+    p.force = f;
+    p.deflection = d;
+    p.any = true;
+  }
+  if (break_point) {
+    p.group = true;
+    p.group_events = events;
+    p.group_force = p.force;
+    p.group_deflection = p.deflection;
+  }
+}
+
+bool QuasiStaticDriver::end_at_deflection_limit(double d_start, double f_start, double u_start, double lo_d, double lo_f) {
+  if (lo_d > d_start) {  // the advance so far: its loading time and plate work
+    w_.book_load_advance(d_start, f_start, lo_d, lo_f, u_start);
+    w_.advance_clock((lo_d - d_start) / def_.plates.speed);
+  }
+  const std::size_t intact = w_.breakable_count() - w_.broken_count();
+  w_.stop(fmt::format("the bar failed: past the force peak ({:.4g} at δ = {:.6g} l_p) the next break needs the plate beyond "
+                      "quasi_static.end_deflection × that δ = {:.6g} l_p, with {} weak-line beam(s) intact: the broken "
+                      "halves are jammed between the plates or tied by a beam that does not break",
+                      peak_.force, peak_.deflection, def_.quasi_static.end_deflection * peak_.deflection, intact),
+          false);
+  return false;
+}
+
+QuasiStaticDriver::Did QuasiStaticDriver::advance_once() {
   if (w_.finished()) return Did::step;
   switch (state_) {
     case State::start: {
@@ -219,6 +281,13 @@ bool QuasiStaticDriver::load_to_next_break() {
       if (!(d > lo.d + 1e-3 * span && d < hi.d - 1e-3 * span)) d = 0.5 * (lo.d + hi.d);
       d = std::min(d, lo.d + cap);
       guess = lerp(lo.q, hi.q, (d - lo.d) / span);
+    }
+    if (peak_.fixed && qs.end_deflection > 0.0 && d > qs.end_deflection * peak_.deflection) {
+      // The world may be at hi's state: back to lo, the last equilibrium below the limit.
+      w_.set_positions(lo.q);
+      w_.hold_plate(lo.d);
+      w_.static_residual();
+      return end_at_deflection_limit(d_start, f_start, u_start, lo.d, lo.f);
     }
     if (d > d_start + guard)
       return fail(fmt::format("no weak-line beam reaches its threshold before the plate has moved {:.4g} l_p (the bar's height)", guard));

@@ -74,6 +74,13 @@ class QuasiStaticDriver {
 
  private:
   enum class State { start, loading, avalanche };
+  Did advance_once();
+  /// The force-peak rules of the analysis (docs/model.md #32, #33) applied to the equilibria as
+  /// they come, for the end_deflection stop (#34): called at every equilibrium the run logs.
+  void note_equilibrium();
+  /// Ends the run at the last equilibrium of a load advance that would take the plate past
+  /// quasi_static.end_deflection × the deflection at the force peak (lo: that equilibrium).
+  bool end_at_deflection_limit(double d_start, double f_start, double u_start, double lo_d, double lo_f);
   bool load_to_next_break();
   /// Book the load advance d_start → d (forces f_start, f; beam energy u_start at d_start), advance
   /// the clock by its loading time and start an avalanche there.
@@ -93,6 +100,16 @@ class QuasiStaticDriver {
   double tail_force_ = 0.0;             // sum of the plate force over the steps since the last break
   std::uint64_t tail_steps_ = 0;
   std::uint64_t resumes_ = 0;           // failed relaxations since the last load advance
+  // The force peak as the analysis will find it (note_equilibrium).
+  struct PeakTrack {
+    bool any = false;                   // a candidate has been seen
+    bool fixed = false;                 // the peak is past: the force dropped, or a large avalanche ran
+    double force = 0.0, deflection = 0.0;  // the best candidate
+    double last_d = 0.0;                // deflection of the last equilibrium
+    std::size_t group_events = 0;       // breaks logged when the current avalanche's break point was reached
+    double group_force = 0.0, group_deflection = 0.0;  // the best candidate up to that break point
+    bool group = false;                 // a break point has been seen
+  } peak_;
 };
 
 }  // namespace crackle::physics

@@ -138,7 +138,9 @@ nlohmann::json make_summary(const scene::SceneDef& def, const model::Specimen& s
   }
   if (first_break > 0.0) j["start"] = {{"first_break_deflection", first_break}, {"start_deflection", def.plates.start_fraction * first_break}};
   if (force.size() > 2) {
-    const auto peak = analysis::force_peak(force, static_cast<std::size_t>(def.analysis.smooth_window), analysis::ForceSignal::elastic, def.analysis.peak_drop);
+    const auto peak = analysis::run_force_peak(force, world.events(), world.breakable_count(),
+                                               static_cast<std::size_t>(def.analysis.smooth_window), def.analysis.peak_drop,
+                                               def.analysis.peak_avalanche);
     j["peak_force"] = peak.force;
     j["peak_force_raw"] = peak.force_raw;
     j["peak_time"] = peak.t;

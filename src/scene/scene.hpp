@@ -93,6 +93,7 @@ struct QuasiStaticDef {
   double max_increment = 0.1;        ///< largest plate advance between two equilibrium solves [l_p]
   std::int64_t end_intact = 1;       ///< the bar has failed when no equilibrium can be found with at most this many weak-line beams intact
   double failed_force = 0.02;        ///< the bar has failed when an avalanche ends with the mean plate force below this × the peak
+  double end_deflection = 4.0;       ///< the run ends when the plate would pass this × the deflection at the force peak (#33 rules), once the peak is past; 0 = never
   std::string linear_solver = "gmres";  ///< Newton's linear solves: "lu" (factorize the tangent every iteration) or "gmres" (Jacobian-free, the last LU as preconditioner)
   double krylov_tol = 1e-6;          ///< gmres: relative residual of one linear solve
   std::int64_t krylov_max = 40;      ///< gmres: iterations before the tangent is re-factorized at the current state
@@ -168,6 +169,7 @@ struct AnalysisDef {
   double nucl_window_hi = 0.6;
   std::int64_t smooth_window = 0;    ///< force samples in the peak-smoothing window; 0 = auto
   double peak_drop = 0.5;            ///< the force peak is the largest force before the force first falls below (1 - this) × its maximum so far
+  double peak_avalanche = 0.2;       ///< ... and before the first avalanche that breaks at least this fraction of the weak line (quasi-static; 0 = no such end)
 };
 
 struct SceneDef {

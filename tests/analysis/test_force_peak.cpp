@@ -92,3 +92,51 @@ TEST(ForcePeak, TheDropRuleAppliesToTheSmoothedDynamicCurve) {
   EXPECT_NEAR(p.force_after, 2.0, 1e-12);
   EXPECT_EQ(force_peak(f, 1, ForceSignal::elastic, 1.0).index, 400u);
 }
+
+// The avalanche rule (docs/model.md #33) on a quasi-static series of 10 weak-line beams. Break
+// points (equilibria at a new, larger δ) at t = 1, 3, 6; the avalanche from t = 1 breaks 1 beam,
+// the one from t = 3 breaks 2 before a relaxation at t = 4 and 1 more after it (a restart at the
+// same δ, t = 5: 3 in all), the one from t = 6 breaks 1. The force never falls below half its
+// maximum: the halves jam and carry more (0.9) after the crack ran.
+TEST(ForcePeak, TheScanEndsAtTheFirstAvalancheThatCutsAFractionOfTheWeakLine) {
+  std::vector<ForceSample> f;
+  auto add = [&](double t, double d, double v, bool eq) {
+    ForceSample s{static_cast<std::uint64_t>(t), t, d, v, 0.0};
+    s.equilibrium = eq;
+    f.push_back(s);
+  };
+  add(0, 0.0, 0.0, true);
+  add(1, 1.0, 0.4, true);   // break point 1
+  add(2, 1.0, 0.38, true);  // relaxed
+  add(3, 2.0, 0.5, true);   // break point 2: the crack runs from here
+  add(3.5, 2.0, 0.1, false);
+  add(4, 2.0, 0.45, true);  // relaxed: a beam is still above 1, the avalanche restarts
+  add(5, 2.0, 0.3, true);   // relaxed (a 40 % drop: not below half)
+  add(6, 3.0, 0.9, true);   // break point 3: the jammed halves
+  add(7, 3.0, 0.85, true);
+  std::vector<BreakEvent> e{test::ev(1, 1.5, 0), test::ev(2, 3.2, 1), test::ev(3, 3.7, 2), test::ev(4, 4.5, 3),
+                            test::ev(5, 6.5, 4)};
+  const auto big = first_large_avalanche(f, e, 10, 0.3);
+  ASSERT_TRUE(big.has_value());
+  EXPECT_DOUBLE_EQ(big->t, 3.0);
+  EXPECT_EQ(big->breaks, 3u);
+  const auto p = run_force_peak(f, e, 10, 0, 0.5, 0.3);
+  EXPECT_EQ(p.index, 3u);  // the break point itself is the last candidate
+  EXPECT_DOUBLE_EQ(p.force, 0.5);
+  EXPECT_TRUE(p.cut);
+  EXPECT_FALSE(p.dropped);
+  EXPECT_DOUBLE_EQ(damage_at(e, p.t, 10), 0.1);
+  // 3 of 10 is below 0.4: no avalanche is that large, and without the rule the jam is the peak.
+  EXPECT_FALSE(first_large_avalanche(f, e, 10, 0.4).has_value());
+  EXPECT_EQ(run_force_peak(f, e, 10, 0, 0.5, 0.4).index, 7u);
+  EXPECT_EQ(run_force_peak(f, e, 10, 0, 0.5, 0.0).index, 7u);  // 0: the rule is off
+  // 0.1: one beam is enough; the first avalanche, from t = 1, is the large one.
+  EXPECT_DOUBLE_EQ(first_large_avalanche(f, e, 10, 0.1)->t, 1.0);
+  EXPECT_EQ(run_force_peak(f, e, 10, 0, 0.5, 0.1).index, 1u);
+  // A dynamic series (no equilibria) has no avalanches of one load advance: the rule does not apply.
+  std::vector<ForceSample> dyn = f;
+  for (auto& s : dyn) s.equilibrium = false;
+  EXPECT_FALSE(first_large_avalanche(dyn, e, 10, 0.1).has_value());
+  EXPECT_THROW(first_large_avalanche(f, e, 10, 1.5), std::invalid_argument);
+  EXPECT_THROW(first_large_avalanche(f, e, 0, 0.2), std::invalid_argument);
+}

@@ -1,8 +1,9 @@
 // The physics checks of .ci/figures (src/figures/physics_checks.py, issue 17) must fail when the
 // physics is broken. The control: a quasi-static mini-ensemble of the CI bar without disorder
 // (breaking.disorder = none: every threshold at the Weibull mean, so m changes the thresholds by
-// Γ(1 + 1/m) only, ≤ 1 %). Then D(m) does not fall with m, and the check "A > 0 by two errors"
-// fails in both limits; the script exits 1, and 0 with --expect-fail.
+// Γ(1 + 1/m) only, ≤ 1 %). Then D(m) does not fall with m (the same D at every m), and the check
+// "D(m) falls with m" fails in both limits (stretching asks for the drop by two errors, bending for
+// a drop above zero); the script exits 1, and 0 with --expect-fail.
 #include <gtest/gtest.h>
 
 #include <cstdlib>

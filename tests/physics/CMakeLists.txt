@@ -16,5 +16,5 @@ target_link_libraries(test_world_validation PRIVATE crackle_warnings)
 crackle_test(test_neighbour_overlap LABEL unit SOURCES test_neighbour_overlap.cpp LIBS crackle_geometry crackle_physics crackle_model crackle_scene CGAL::CGAL)
 target_link_libraries(test_neighbour_overlap PRIVATE crackle_warnings)
 # The equilibrium solver and the quasi-static driver (issue 16): seconds.
-crackle_test(test_quasi_static LABEL unit SOURCES test_quasi_static.cpp LIBS crackle_physics crackle_model crackle_scene)
+crackle_test(test_quasi_static LABEL unit SOURCES test_quasi_static.cpp LIBS crackle_physics crackle_model crackle_scene crackle_analysis)
 target_link_libraries(test_quasi_static PRIVATE crackle_warnings)

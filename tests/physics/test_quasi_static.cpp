@@ -12,6 +12,7 @@
 
 #include "model/build.hpp"
 #include "physics/test_support.hpp"
+#include "analysis/force_peak.hpp"
 #include "physics/quasi_static.hpp"
 #include "physics/world.hpp"
 #include "scene/scene.hpp"
@@ -352,4 +353,78 @@ TEST(QuasiStatic, KrylovAndLuSolversBreakTheSameBeamsAtTheSameLoads) {
     EXPECT_EQ(a[k].beam, b[k].beam) << "event " << k;
     EXPECT_NEAR(a[k].t / b[k].t, 1.0, 1e-4) << "event " << k;
   }
+}
+
+namespace {
+/// A quasi-static run of the small bar, its equilibria logged as the run loop logs them (the
+/// unloaded bar, then every equilibrium the driver reports), and the plate deflection of each break.
+struct LoggedRun {
+  std::vector<model::ForceSample> equilibria;
+  std::vector<model::BreakEvent> events;
+  std::vector<double> break_deflection;
+  std::string reason;
+  double deflection = 0.0, clock_error = 0.0, residual = 0.0, plate_work = 0.0;
+  std::size_t n_beams = 0;
+};
+LoggedRun logged_qs_run(const std::string& end_deflection) {
+  auto def = small_bar({"plates.driving=quasi_static", "breaking.lambda_eps=100", "breaking.lambda_theta=1",
+                        "breaking.m=2", "specimen.seed=3", "breaking.seed=3", "quasi_static.end_deflection=" + end_deflection});
+  const auto sp = model::build_specimen(def);
+  physics::World w(sp, def);
+  physics::QuasiStaticDriver drv(w, def);
+  LoggedRun r;
+  auto log_eq = [&] {
+    r.equilibria.push_back(w.force_sample());
+    r.equilibria.back().equilibrium = true;
+  };
+  log_eq();
+  while (!w.finished()) {
+    const bool eq = drv.advance() == physics::QuasiStaticDriver::Did::equilibrium;
+    if (eq && !w.finished()) log_eq();
+    while (r.break_deflection.size() < w.events().size()) r.break_deflection.push_back(w.deflection());
+  }
+  EXPECT_FALSE(w.unstable()) << w.reason();
+  r.events = w.events();
+  r.reason = w.reason();
+  r.deflection = w.deflection();
+  r.n_beams = w.breakable_count();
+  const double clock = w.deflection() / def.plates.speed + static_cast<double>(w.step_count()) * w.dt();
+  r.clock_error = std::abs(w.time() - clock) / clock;
+  r.residual = w.energy().residual();
+  r.plate_work = w.energy().plate_work;
+  return r;
+}
+}  // namespace
+
+// The jam stop (docs/model.md #34). The small bar at m = 2 (seed 3) in the bending limit breaks
+// beams well past its force peak (stable crack growth, then the last beams of the broken halves). With
+// end_deflection = R between 1 and (deflection of the last break) / (deflection at the peak), the
+// run must end, as failed and not as an error, at the last equilibrium below R × the peak's
+// deflection; the peak the driver tracks must be the one the analysis finds in the logged
+// equilibria (analysis::run_force_peak, the same rules); the breaks up to there must be those of
+// the run without the stop, bit for bit; and the clock and the energy account must still close.
+TEST(QuasiStatic, EndDeflectionStopsAJammedRunPastThePeakAsTheAnalysisSeesIt) {
+  const LoggedRun full = logged_qs_run("0");
+  ASSERT_EQ(full.reason, "all weak-line beams broken");
+  const auto pk = analysis::run_force_peak(full.equilibria, full.events, full.n_beams, 1, 0.5, 0.2);
+  ASSERT_GT(pk.deflection, 0.0);
+  const double last = full.break_deflection.back();
+  ASSERT_GT(last, 1.2 * pk.deflection) << "the small bar breaks no beam well past its peak: pick another seed";
+  const double R = 0.5 * (1.0 + last / pk.deflection);
+  const LoggedRun cut = logged_qs_run(std::to_string(R));
+  EXPECT_NE(cut.reason.find("quasi_static.end_deflection"), std::string::npos) << cut.reason;
+  EXPECT_LE(cut.deflection, R * pk.deflection * (1.0 + 1e-12));
+  // The breaks with the plate below R × δ_peak, and no other.
+  std::size_t below = 0;
+  while (below < full.events.size() && full.break_deflection[below] <= R * pk.deflection) ++below;
+  ASSERT_LT(below, full.events.size());
+  ASSERT_EQ(cut.events.size(), below);
+  for (std::size_t i = 0; i < below; ++i) {
+    EXPECT_EQ(cut.events[i].beam, full.events[i].beam);
+    EXPECT_EQ(cut.events[i].t, full.events[i].t);
+  }
+  const auto pk_cut = analysis::run_force_peak(cut.equilibria, cut.events, cut.n_beams, 1, 0.5, 0.2);
+  EXPECT_EQ(pk_cut.deflection, pk.deflection);
+  EXPECT_LT(cut.clock_error, 1e-9);
+  EXPECT_LT(std::abs(cut.residual), 2e-3 * cut.plate_work);
 }

@@ -947,14 +947,17 @@ json run_pipeline(const std::vector<RunData>& runs, const PipelineOptions& opt, 
   j["runs"] = runs.size();
   j["options"] = {{"bootstrap", opt.bootstrap}, {"seed", opt.seed}, {"bins_per_decade", opt.bins_per_decade},
                   {"high_disorder_m", opt.high_disorder_m}, {"t_min_factor", opt.t_min_factor},
-                  {"t_min_at_mode", opt.t_min_at_mode}, {"peak_drop", opt.peak_drop}};
+                  {"t_min_at_mode", opt.t_min_at_mode}, {"peak_drop", opt.peak_drop},
+                  {"peak_avalanche", opt.peak_avalanche}};
   j["definitions"] = {
       {"burst", "consecutive breaks with t_{i+1} - t_i < t_corr (t_corr = analysis.t_corr [τ] if set, else analysis.t_corr_steps Δt)"},
       {"coherence_filter", "bursts with h/Δ > analysis.coherence l_p removed; singletons always kept"},
       {"force_peak", fmt::format("the largest force (equilibria when quasi-static, else the smoothed curve) before the force first "
                                  "falls below (1 - peak_drop) × its maximum so far (options.peak_drop, 0 = each run's "
-                                 "analysis.peak_drop, default {:g})",
-                                 scene::AnalysisDef{}.peak_drop)},
+                                 "analysis.peak_drop, default {:g}) and, when quasi-static, before the first avalanche that "
+                                 "breaks at least peak_avalanche of the weak-line beams (options.peak_avalanche, < 0 = each "
+                                 "run's analysis.peak_avalanche, default {:g}; 0 = no such end)",
+                                 scene::AnalysisDef{}.peak_drop, scene::AnalysisDef{}.peak_avalanche)},
       {"waiting_time", "end of one burst to the start of the next, on the unfiltered sequence; fits on T ≥ T_min"},
       {"limit", "stretching when breaking.lambda_eps < 1, otherwise bending"},
       {"disorder_pools", fmt::format("high: m ≤ {:g}; low: m > {:g}; all", opt.high_disorder_m, opt.high_disorder_m)},

@@ -31,6 +31,7 @@ struct PipelineOptions {
   std::size_t curve_points = 4000;       ///< force curves are thinned to at most this many samples
   double t_corr = 0.0;                   ///< burst correlation time [τ] for every run; 0 = each run's analysis.t_corr / t_corr_steps
   double peak_drop = 0.0;                ///< force-peak drop rule for every run (docs/model.md #32); 0 = each run's analysis.peak_drop
+  double peak_avalanche = -1.0;          ///< force-peak avalanche rule for every run (docs/model.md #33); < 0 = each run's analysis.peak_avalanche
   bool quiet = false;
 };
 

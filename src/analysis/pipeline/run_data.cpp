@@ -113,7 +113,8 @@ std::vector<fs::path> find_run_dirs(const fs::path& root, const fs::path& exclud
   return out;
 }
 
-RunData load_run(const fs::path& dir, const fs::path& root, std::size_t curve_points, double t_corr, double peak_drop) {
+RunData load_run(const fs::path& dir, const fs::path& root, std::size_t curve_points, double t_corr, double peak_drop,
+                 double peak_avalanche) {
   RunData r;
   r.dir = dir;
   r.rel = fs::relative(dir, root).generic_string();
@@ -167,8 +168,9 @@ RunData load_run(const fs::path& dir, const fs::path& root, std::size_t curve_po
 
   const auto force = an::read_force_csv((dir / "force.csv").string());
   if (force.size() > 2) {
-    const auto peak = an::force_peak(force, static_cast<std::size_t>(def.analysis.smooth_window), an::ForceSignal::elastic,
-                                     peak_drop > 0.0 ? peak_drop : def.analysis.peak_drop);
+    const auto peak = an::run_force_peak(force, ev, r.N, static_cast<std::size_t>(def.analysis.smooth_window),
+                                         peak_drop > 0.0 ? peak_drop : def.analysis.peak_drop,
+                                         peak_avalanche >= 0.0 ? peak_avalanche : def.analysis.peak_avalanche);
     r.has_peak = true;
     r.t_peak = peak.t;
     r.F_peak = peak.force;

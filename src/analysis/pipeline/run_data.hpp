@@ -59,8 +59,9 @@ std::vector<std::filesystem::path> find_run_dirs(const std::filesystem::path& ro
                                                  const std::filesystem::path& exclude = {});
 
 /// Reads one run folder (scene through scene::load_scene) and reduces it to samples.
-/// t_corr > 0 and peak_drop > 0 replace the run's analysis.t_corr and analysis.peak_drop.
+/// t_corr > 0, peak_drop > 0 and peak_avalanche ≥ 0 replace the run's analysis.t_corr,
+/// analysis.peak_drop and analysis.peak_avalanche.
 RunData load_run(const std::filesystem::path& dir, const std::filesystem::path& root, std::size_t curve_points = 4000,
-                 double t_corr = 0.0, double peak_drop = 0.0);
+                 double t_corr = 0.0, double peak_drop = 0.0, double peak_avalanche = -1.0);
 
 }  // namespace crackle::pipeline
