@@ -52,6 +52,23 @@ void QuasiStaticDriver::state(model::StateArchive& ar) {
   }
   for (double* x : {&peak_.force, &peak_.deflection, &peak_.last_d, &peak_.group_force, &peak_.group_deflection}) ar.pod(*x);
   ar.pod(peak_.group_events);
+  // A load advance under way (a checkpoint between two of its solves).
+  ar.tag("load_advance");
+  for (bool* b : {&adv_.active, &adv_.bracketed}) {
+    auto v = static_cast<std::uint8_t>(*b);
+    ar.pod(v);
+    *b = v != 0;
+  }
+  for (double* x : {&adv_.d_start, &adv_.f_start, &adv_.u_start, &adv_.glo, &adv_.ghi, &adv_.cap}) ar.pod(*x);
+  for (Advance::Point* pt : {&adv_.lo, &adv_.hi}) {
+    ar.pod(pt->d);
+    ar.pod(pt->g);
+    ar.pod(pt->f);
+    ar.vec(pt->q);
+  }
+  ar.pod(adv_.side);
+  ar.pod(adv_.failed_solves);
+  ar.pod(adv_.k);
 }
 
 bool QuasiStaticDriver::fail(const std::string& what) {
@@ -150,10 +167,12 @@ QuasiStaticDriver::Did QuasiStaticDriver::advance_once() {
       return Did::equilibrium;
     }
     case State::loading: {
+      // One equilibrium solve of the load advance per call, so that a signal, a checkpoint or
+      // a kill between two solves finds the advance's bracket in the driver's state.
       const auto t0 = Clock::now();
-      load_to_next_break();
+      const bool ended = !load_solve() ? !adv_.active : true;
       stats_.load_seconds += seconds_since(t0);
-      return Did::equilibrium;
+      return ended ? Did::equilibrium : Did::solve;
     }
     case State::avalanche: break;
   }
@@ -238,122 +257,131 @@ void QuasiStaticDriver::restart_quiet_clock() {
   tail_steps_ = 0;
 }
 
-bool QuasiStaticDriver::load_to_next_break() {
+void QuasiStaticDriver::begin_load_advance() {
+  Advance& a = adv_;
+  a = Advance{};
+  a.lo = Advance::Point{w_.deflection(), w_.max_failure().value, w_.force_sample().f_elastic, w_.positions()};
+  a.d_start = a.lo.d;
+  a.f_start = a.lo.f;
+  a.u_start = w_.beam_energy();
+  a.cap = def_.quasi_static.max_increment;  // halved after a solve that fails
+  a.active = true;
+}
+
+bool QuasiStaticDriver::load_solve() {
   const auto& qs = def_.quasi_static;
   const double target_hi = 1.0 + qs.break_tol;
-  struct Point {
-    double d = 0.0, g = 0.0, f = 0.0;
-    std::vector<double> q;
-  };
+  Advance& a = adv_;
+  using Point = Advance::Point;
   auto here = [&] { return Point{w_.deflection(), w_.max_failure().value, w_.force_sample().f_elastic, w_.positions()}; };
-  Point lo = here();
-  const double d_start = lo.d, f_start = lo.f, u_start = w_.beam_energy();
-  if (w_.breakable_count() == w_.broken_count()) return fail("no intact weak-line beam is left to load");
-  Point hi;
-  bool bracketed = false;
-  int side = 0;  // Illinois: which end was kept last (-1 lo, +1 hi)
-  double glo = 0.0, ghi = 0.0;
-  const double guard = def_.specimen.height;  // a plate deeper than the bar is tall: no break can be found
-  double cap = qs.max_increment;  // halved after a solve that fails
-  std::int64_t failed_solves = 0;
-  for (std::int64_t k = 0; k < qs.max_bracket; ++k) {
-    double d;
-    std::vector<double> guess;
-    if (!bracketed) {
-      // Predict from the linear response at lo (the world is at lo's equilibrium). Before the
-      // plate carries any load its contacts are only touching and the response is not yet
-      // defined: a first small step engages them.
-      const bool loaded = lo.f > 0.0;
-      const std::vector<double> dq = loaded ? w_.load_response() : std::vector<double>(lo.q.size(), 0.0);
-      // Aimed at the middle of the window [1, 1 + break_tol]: aimed at 1, the nonlinearity left
-      // each equilibrium a hair below 1 and the advances shrank without end (measured: 1000
-      // solves creeping to δ* in steps of 1e-10 l_p on a bending CI bar).
-      double s = loaded ? w_.predict_break(dq, guard, 1.0 + 0.5 * qs.break_tol) : 0.0;
-      if (!(s > 0.0) || !std::isfinite(s)) s = loaded ? cap : std::min(cap, 1e-3 * def_.specimen.cell_size);
-      s = std::min(s, cap);
-      guess = lo.q;
-      for (std::size_t i = 0; i < guess.size(); ++i) guess[i] += s * dq[i];
-      d = lo.d + s;
-    } else {
-      // Regula falsi (Illinois) on g(δ) - (1 + break_tol/2) between lo and hi.
-      d = lo.d + (hi.d - lo.d) * glo / (glo - ghi);
-      const double span = hi.d - lo.d;
-      if (!(d > lo.d + 1e-3 * span && d < hi.d - 1e-3 * span)) d = 0.5 * (lo.d + hi.d);
-      d = std::min(d, lo.d + cap);
-      guess = lerp(lo.q, hi.q, (d - lo.d) / span);
-    }
-    if (peak_.fixed && qs.end_deflection > 0.0 && d > qs.end_deflection * peak_.deflection) {
-      // The world may be at hi's state: back to lo, the last equilibrium below the limit.
-      w_.set_positions(lo.q);
-      w_.hold_plate(lo.d);
-      w_.static_residual();
-      return end_at_deflection_limit(d_start, f_start, u_start, lo.d, lo.f);
-    }
-    if (d > d_start + guard)
-      return fail(fmt::format("no weak-line beam reaches its threshold before the plate has moved {:.4g} l_p (the bar's height)", guard));
-    w_.set_positions(guess);
-    w_.hold_plate(d);
-    const StaticReport rep = w_.solve_equilibrium(false);
-    ++stats_.advance_solves;
-    if (!rep.converged) {
-      // Too far for Newton from this guess: back to lo with half the advance.
-      ++stats_.retries;
-      cap = 0.5 * (d - lo.d);
-      // lo is an accepted equilibrium: its state is restored, not solved for again (a second
-      // solve of a state accepted as stalled could stall differently).
-      w_.set_positions(lo.q);
-      w_.hold_plate(lo.d);
-      w_.static_residual();
-      // Every failed solve costs a damped-dynamics round (2000 steps): solves that fail and
-      // succeed by turns crept for 11–17 min in one advance on two half-size runs.
-      const bool too_many = ++failed_solves >= qs.max_failed_solves;
-      if (cap < 1e-6 * def_.specimen.cell_size || too_many) {
-        // No equilibrium however small the advance: the bar is unstable here (broken into
-        // pieces that a held plate cannot hold still, a mechanism). What happens next is dynamic:
-        // an avalanche from the last equilibrium with the plate just past it.
-        w_.hold_plate(lo.d + cap);
-        ++stats_.unstable_advances;
-        stats_.failed_advances += too_many;
-        begin_avalanche(d_start, f_start, u_start, lo.d + cap, lo.f);
-        return true;
-      }
-      continue;
-    }
-    stats_.max_residual = std::max(stats_.max_residual, rep.residual);
-    cap = std::min(qs.max_increment, 2.0 * cap);  // a solve that converged lets the advance grow back
-    Point p = here();
-    f_max_ = std::max(f_max_, p.f);
-    // The equilibrium path can jump where a contact's crossing topology changes: then no δ
-    // puts the largest index inside the window, and the bracket closes on the jump. The break
-    // starts from the equilibrium just past it (counted as an overshoot).
-    const bool closed = bracketed && p.g > target_hi && p.d - lo.d <= 1e-9 * std::max(1.0, p.d);
-    if (closed) {
-      ++stats_.overshoots;
-      stats_.max_overshoot = std::max(stats_.max_overshoot, p.g - 1.0);
-    }
-    if ((p.g >= 1.0 && p.g <= target_hi) || closed) {
-      last_increment_ = p.d - d_start;
-      ++stats_.load_advances;
-      begin_avalanche(d_start, f_start, u_start, p.d, p.f);
-      return true;
-    }
-    const double target = 1.0 + 0.5 * qs.break_tol;
-    if (p.g < 1.0) {
-      lo = std::move(p);
-      glo = lo.g - target;
-      if (bracketed && side == -1) ghi *= 0.5;
-      side = -1;
-    } else {
-      hi = std::move(p);
-      ghi = hi.g - target;
-      if (bracketed && side == +1) glo *= 0.5;
-      side = +1;
-      if (!bracketed) glo = lo.g - target;
-      bracketed = true;
-    }
+  auto end = [&](bool r) {
+    a.active = false;
+    return r;
+  };
+  if (!a.active) {
+    begin_load_advance();
+    if (w_.breakable_count() == w_.broken_count()) return end(fail("no intact weak-line beam is left to load"));
   }
-  return fail(fmt::format("no plate displacement with the largest failure index in [1, {}] after {} equilibrium solves "
-                          "(quasi_static.max_bracket)", target_hi, qs.max_bracket));
+  const double guard = def_.specimen.height;  // a plate deeper than the bar is tall: no break can be found
+  if (a.k >= qs.max_bracket)
+    return end(fail(fmt::format("no plate displacement with the largest failure index in [1, {}] after {} equilibrium solves "
+                                "(quasi_static.max_bracket)", target_hi, qs.max_bracket)));
+  ++a.k;
+  double d;
+  std::vector<double> guess;
+  if (!a.bracketed) {
+    // Predict from the linear response at lo (the world is at lo's equilibrium). Before the
+    // plate carries any load its contacts are only touching and the response is not yet
+    // defined: a first small step engages them.
+    const bool loaded = a.lo.f > 0.0;
+    const std::vector<double> dq = loaded ? w_.load_response() : std::vector<double>(a.lo.q.size(), 0.0);
+    // Aimed at the middle of the window [1, 1 + break_tol]: aimed at 1, the nonlinearity left
+    // each equilibrium a hair below 1 and the advances shrank without end (measured: 1000
+    // solves creeping to δ* in steps of 1e-10 l_p on a bending CI bar).
+    double s = loaded ? w_.predict_break(dq, guard, 1.0 + 0.5 * qs.break_tol) : 0.0;
+    if (!(s > 0.0) || !std::isfinite(s)) s = loaded ? a.cap : std::min(a.cap, 1e-3 * def_.specimen.cell_size);
+    s = std::min(s, a.cap);
+    guess = a.lo.q;
+    for (std::size_t i = 0; i < guess.size(); ++i) guess[i] += s * dq[i];
+    d = a.lo.d + s;
+  } else {
+    // Regula falsi (Illinois) on g(δ) - (1 + break_tol/2) between lo and hi.
+    d = a.lo.d + (a.hi.d - a.lo.d) * a.glo / (a.glo - a.ghi);
+    const double span = a.hi.d - a.lo.d;
+    if (!(d > a.lo.d + 1e-3 * span && d < a.hi.d - 1e-3 * span)) d = 0.5 * (a.lo.d + a.hi.d);
+    d = std::min(d, a.lo.d + a.cap);
+    guess = lerp(a.lo.q, a.hi.q, (d - a.lo.d) / span);
+  }
+  if (peak_.fixed && qs.end_deflection > 0.0 && d > qs.end_deflection * peak_.deflection) {
+    // The world may be at hi's state: back to lo, the last equilibrium below the limit.
+    w_.set_positions(a.lo.q);
+    w_.hold_plate(a.lo.d);
+    w_.static_residual();
+    return end(end_at_deflection_limit(a.d_start, a.f_start, a.u_start, a.lo.d, a.lo.f));
+  }
+  if (d > a.d_start + guard)
+    return end(fail(fmt::format("no weak-line beam reaches its threshold before the plate has moved {:.4g} l_p (the bar's height)", guard)));
+  w_.set_positions(guess);
+  w_.hold_plate(d);
+  const StaticReport rep = w_.solve_equilibrium(false);
+  ++stats_.advance_solves;
+  if (!rep.converged) {
+    // Too far for Newton from this guess: back to lo with half the advance.
+    ++stats_.retries;
+    a.cap = 0.5 * (d - a.lo.d);
+    // lo is an accepted equilibrium: its state is restored, not solved for again (a second
+    // solve of a state accepted as stalled could stall differently).
+    w_.set_positions(a.lo.q);
+    w_.hold_plate(a.lo.d);
+    w_.static_residual();
+    // Every failed solve costs a damped-dynamics round (2000 steps): solves that fail and
+    // succeed by turns crept for 11–17 min in one advance on two half-size runs.
+    const bool too_many = ++a.failed_solves >= qs.max_failed_solves;
+    if (a.cap < 1e-6 * def_.specimen.cell_size || too_many) {
+      // No equilibrium however small the advance: the bar is unstable here (broken into
+      // pieces that a held plate cannot hold still, a mechanism). What happens next is dynamic:
+      // an avalanche from the last equilibrium with the plate just past it.
+      w_.hold_plate(a.lo.d + a.cap);
+      ++stats_.unstable_advances;
+      stats_.failed_advances += too_many;
+      begin_avalanche(a.d_start, a.f_start, a.u_start, a.lo.d + a.cap, a.lo.f);
+      return end(true);
+    }
+    return false;
+  }
+  stats_.max_residual = std::max(stats_.max_residual, rep.residual);
+  a.cap = std::min(qs.max_increment, 2.0 * a.cap);  // a solve that converged lets the advance grow back
+  Point p = here();
+  f_max_ = std::max(f_max_, p.f);
+  // The equilibrium path can jump where a contact's crossing topology changes: then no δ
+  // puts the largest index inside the window, and the bracket closes on the jump. The break
+  // starts from the equilibrium just past it (counted as an overshoot).
+  const bool closed = a.bracketed && p.g > target_hi && p.d - a.lo.d <= 1e-9 * std::max(1.0, p.d);
+  if (closed) {
+    ++stats_.overshoots;
+    stats_.max_overshoot = std::max(stats_.max_overshoot, p.g - 1.0);
+  }
+  if ((p.g >= 1.0 && p.g <= target_hi) || closed) {
+    last_increment_ = p.d - a.d_start;
+    ++stats_.load_advances;
+    begin_avalanche(a.d_start, a.f_start, a.u_start, p.d, p.f);
+    return end(true);
+  }
+  const double target = 1.0 + 0.5 * qs.break_tol;
+  if (p.g < 1.0) {
+    a.lo = std::move(p);
+    a.glo = a.lo.g - target;
+    if (a.bracketed && a.side == -1) a.ghi *= 0.5;
+    a.side = -1;
+  } else {
+    a.hi = std::move(p);
+    a.ghi = a.hi.g - target;
+    if (a.bracketed && a.side == +1) a.glo *= 0.5;
+    a.side = +1;
+    if (!a.bracketed) a.glo = a.lo.g - target;
+    a.bracketed = true;
+  }
+  return false;
 }
 
 QuasiStaticDriver::StartState QuasiStaticDriver::first_break_state(World& probe, const scene::SceneDef& def,

@@ -50,6 +50,7 @@ class QuasiStaticDriver {
   enum class Did {
     step,         ///< one integrated step of an avalanche
     equilibrium,  ///< relaxed after an avalanche, or loaded to the next break: a new equilibrium
+    solve,        ///< one equilibrium solve of a load advance still under way: nothing to log
   };
   /// One unit of work. When the run cannot go on (solver failure, no break possible) it stops
   /// the world with a message naming the case (world.finished(), world.unstable()).
@@ -81,7 +82,11 @@ class QuasiStaticDriver {
   /// Ends the run at the last equilibrium of a load advance that would take the plate past
   /// quasi_static.end_deflection × the deflection at the force peak (lo: that equilibrium).
   bool end_at_deflection_limit(double d_start, double f_start, double u_start, double lo_d, double lo_f);
-  bool load_to_next_break();
+  /// The load advance to the next break, one equilibrium solve per call (it starts one when none
+  /// is under way). Returns true when the advance ended in a break (an avalanche begins); false
+  /// when it goes on (adv_.active) or the run stopped (world finished).
+  bool load_solve();
+  void begin_load_advance();
   /// Book the load advance d_start → d (forces f_start, f; beam energy u_start at d_start), advance
   /// the clock by its loading time and start an avalanche there.
   void begin_avalanche(double d_start, double f_start, double u_start, double d, double f);
@@ -100,6 +105,21 @@ class QuasiStaticDriver {
   double tail_force_ = 0.0;             // sum of the plate force over the steps since the last break
   std::uint64_t tail_steps_ = 0;
   std::uint64_t resumes_ = 0;           // failed relaxations since the last load advance
+  // A load advance under way (load_solve): its start, the bracket [lo, hi] on the break's δ.
+  struct Advance {
+    struct Point {
+      double d = 0.0, g = 0.0, f = 0.0;
+      std::vector<double> q;
+    };
+    bool active = false;
+    double d_start = 0.0, f_start = 0.0, u_start = 0.0;
+    Point lo, hi;
+    bool bracketed = false;
+    int side = 0;                       // Illinois: which end was kept last (-1 lo, +1 hi)
+    double glo = 0.0, ghi = 0.0;
+    double cap = 0.0;                   // largest advance of the next solve
+    std::int64_t failed_solves = 0, k = 0;
+  } adv_;
   // The force peak as the analysis will find it (note_equilibrium).
   struct PeakTrack {
     bool any = false;                   // a candidate has been seen

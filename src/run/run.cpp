@@ -338,6 +338,8 @@ RunResult execute(const RunRequest& request) {
   const std::uint64_t kill_at_call = env_u64("CRACKLE_TEST_KILL_AT_CALL");
   const std::uint64_t kill_in_checkpoint = env_u64("CRACKLE_TEST_KILL_IN_CHECKPOINT");
   const std::uint64_t kill_at_break = env_u64("CRACKLE_TEST_KILL_AT_BREAK");
+  const std::uint64_t term_in_advance = env_u64("CRACKLE_TEST_TERM_IN_ADVANCE");  // SIGTERM after this many load-advance solves
+  std::uint64_t advance_solves = 0;
   CheckpointCost ck;
   auto last_checkpoint = Clock::now();
   auto write_checkpoint = [&] {
@@ -365,7 +367,8 @@ RunResult execute(const RunRequest& request) {
   while (!world.finished() && ensemble::StopOnSignal::stop() == 0) {
     // One integrated step, or (quasi-static driving) one equilibrium: a relaxation after an
     // avalanche or a load advance to the next break, sampled as a whole.
-    const bool eq = driver && driver->advance() == physics::QuasiStaticDriver::Did::equilibrium;
+    const auto did = driver ? driver->advance() : physics::QuasiStaticDriver::Did::step;
+    const bool eq = did == physics::QuasiStaticDriver::Did::equilibrium;
     if (!driver) world.step();
     const std::uint64_t s = world.step_count();
     const bool last = world.finished();
@@ -395,6 +398,8 @@ RunResult execute(const RunRequest& request) {
         while (rs.next_checkpoint_t <= world.time()) rs.next_checkpoint_t += def.output.checkpoint_every;
       if (by_wall || by_time) write_checkpoint();
     }
+    if (did == physics::QuasiStaticDriver::Did::solve && term_in_advance != 0 && ++advance_solves == term_in_advance)
+      ::raise(SIGTERM);
     if ((kill_at_call != 0 && rs.calls == kill_at_call) ||
         (kill_at_break != 0 && breaks_before < kill_at_break && rs.seen_breaks >= kill_at_break))
       ::raise(SIGKILL);

@@ -210,6 +210,36 @@ TEST(Resume, RenderedFramesAndMovie) {
               {{Hook::brk}, {Hook::checkpoint}, {Hook::call}}, 1});
 }
 
+// SIGTERM inside a load advance (issue 17): the quasi-static driver takes one equilibrium solve
+// per work unit, so a signal between two solves of one advance checkpoints the advance's bracket
+// and the resume goes on inside it. The bending CI bar at m = 2 takes several solves for most of
+// its advances; the run is stopped after the 3rd such solve, resumed and stopped after 10 more,
+// then resumed to the end: the same bytes and state as the run never stopped.
+TEST(Resume, SigtermInsideALoadAdvanceResumesInsideIt) {
+  const fs::path dir = temp_dir("term_in_advance");
+  const std::string scene = kSource + "/scenes/ci/bending.toml";
+  const std::string set = " --set breaking.m=2 " + kLogs + " run.threads=1 output.checkpoint_wall=0";
+  const fs::path ref = dir / "ref", run = dir / "run", partial = dir / "run.partial";
+  auto r = crackle::test::run_shell(kPassive + "run " + scene + " -q -o " + ref.string() + set);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto ref_summary = nlohmann::json::parse(slurp(ref / "summary.json"));
+  const auto& q = ref_summary["quasi_static"];
+  ASSERT_GT(q["advance_solves"].get<std::uint64_t>(), q["load_advances"].get<std::uint64_t>() + 15)
+      << "the advances must take more than one solve for this test to stop inside one";
+  r = crackle::test::run_shell("CRACKLE_TEST_TERM_IN_ADVANCE=3 " + kPassive + "run " + scene + " -q -o " + run.string() + set);
+  ASSERT_EQ(r.code, 143) << r.output;
+  ASSERT_TRUE(fs::exists(partial / "checkpoint.bin"));
+  r = crackle::test::run_shell("CRACKLE_TEST_TERM_IN_ADVANCE=10 " + kPassive + "run --resume " + partial.string() + " -q");
+  ASSERT_EQ(r.code, 143) << r.output;
+  EXPECT_GE(checkpoint_header(partial)["number"].get<std::uint64_t>(), 2U);
+  r = crackle::test::run_shell(kPassive + "run --resume " + partial.string() + " -q");
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const auto& f : compared_files(ref)) EXPECT_TRUE(slurp(ref / f) == slurp(run / f)) << f << " differs";
+  const auto s = nlohmann::json::parse(slurp(run / "summary.json"));
+  EXPECT_EQ(s["state_hash"], ref_summary["state_hash"]);
+  EXPECT_EQ(s["checkpoints"]["resumes"].get<int>(), 2);
+}
+
 TEST(Resume, RefusesAnotherSceneAnotherBuildAndADamagedCheckpoint) {
   const fs::path dir = temp_dir("refuse");
   const fs::path partial = dir / "run.partial";
