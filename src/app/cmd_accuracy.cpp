@@ -17,10 +17,10 @@
 
 #include "accuracy/report.hpp"
 #include "app/commands.hpp"
-#include "app/figure_scripts.hpp"
 #include "ensemble/distributor.hpp"
 #include "ensemble/executor.hpp"
 #include "ensemble/process_pool.hpp"
+#include "figures/scripts.hpp"
 #include "io/output_dir.hpp"
 #include "scene/scene.hpp"
 
@@ -47,12 +47,8 @@ struct AccuracyOptions {
 /// Draws DIR/accuracy.png and .pdf with src/figures/accuracy.py; false (and the script's log on
 /// stderr) when it fails.
 bool draw_figure(const AccuracyOptions& opt, const fs::path& root) {
-  const fs::path script = find_figure_scripts("accuracy.py") / "accuracy.py";
-  std::string python = opt.python;
-  if (python.empty()) {
-    const char* e = std::getenv("CRACKLE_PYTHON");
-    python = (e && *e) ? e : "/usr/bin/python3";
-  }
+  const fs::path script = figures::find_figure_scripts("accuracy.py") / "accuracy.py";
+  const std::string python = figures::python_interpreter(opt.python);
   const fs::path log = root / "accuracy_figure.log";
   const int code = ensemble::wait_exit(ensemble::spawn(
       python, {python, script.string(), (root / "accuracy.csv").string(), (root / "accuracy").string()}, log));

@@ -1,26 +1,17 @@
 // crackle fit FILE: the crackling-noise statistics of any data set (issue 22): x_min by Clauset's
 // KS method, five laws by maximum likelihood, bootstrap errors, goodness-of-fit p-values and
-// likelihood ratios. This file parses the options, calls analysis::fit::fit_dataset and prints;
-// the statistics are in src/analysis/fit/, the plot is drawn by src/figures/fit_plot.py.
-#include <fcntl.h>
+// likelihood ratios. This file parses the options, calls analysis::fit::fit_dataset and prints
+// its table (analysis::fit::to_table) or JSON; the statistics are in src/analysis/fit/, the plot
+// is drawn by src/figures (figures::draw_fit_plot, fit_plot.py).
 #include <fmt/format.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
-#include <cerrno>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <optional>
-#include <sstream>
 
 #include "analysis/fit/dataset.hpp"
 #include "app/commands.hpp"
-#include "app/figure_scripts.hpp"
-
-extern char** environ;
+#include "figures/fit_plot.hpp"
 
 namespace crackle::app {
 namespace {
@@ -36,107 +27,6 @@ struct FitCmdOptions {
   std::uint64_t seed = 1;
   unsigned threads = 0;
 };
-
-std::string num(double v, int prec = 6) {
-  if (!std::isfinite(v)) return "-";
-  return fmt::format("{:.{}g}", v, prec);
-}
-
-std::string pm(const af::Estimate& e, int prec = 6) {
-  return std::isfinite(e.sd) ? fmt::format("{} +- {}", num(e.value, prec), num(e.sd, 2))
-                             : num(e.value, prec);
-}
-
-void print_table(const af::FitResult& r) {
-  std::printf(
-      "crackle fit %s%s: %zu values%s, %s%s\n", r.source.c_str(),
-      r.column.empty() ? "" : fmt::format(" [column {}]", r.column).c_str(), r.n,
-      r.n_above_xmax ? fmt::format(" ({} above x_max dropped)", r.n_above_xmax).c_str() : "",
-      r.discrete ? "discrete" : "continuous",
-      r.discrete_auto
-          ? (r.discrete ? " (detected: every value is an integer; --continuous to override)"
-                        : " (detected: not every value is an integer)")
-          : " (as asked)");
-  if (r.scale != 1.0) std::printf("values scaled by %s\n", num(r.scale).c_str());
-  std::printf("x_min = %s (%s), n_tail = %s, largest value %s%s\n", pm(r.xmin).c_str(),
-              r.xmin_auto ? "Clauset's KS scan" : "fixed", pm(r.n_tail).c_str(),
-              num(r.tail_max).c_str(),
-              std::isfinite(r.xmax) ? fmt::format(", x_max = {}", num(r.xmax)).c_str() : "");
-  std::printf(
-      "errors: bootstrap over the data, B = %zu%s; p: semi-parametric bootstrap, %zu replicates "
-      "per law "
-      "(p <= 0.1 rules the law out)\n\n",
-      r.bootstrap, r.boot_failed ? fmt::format(" ({} failed)", r.boot_failed).c_str() : "", r.gof);
-  std::printf("%-22s %14s %10s %6s  %s\n", "model", "log L", "KS D", "p",
-              "parameters (+- bootstrap sd)");
-  for (const auto& m : r.models) {
-    if (!m.ok) {
-      std::printf("%-22s %s\n", af::family_label(m.family), ("not fitted: " + m.error).c_str());
-      continue;
-    }
-    std::string ps;
-    for (const auto& e : m.params) ps += (ps.empty() ? "" : ", ") + e.name + " = " + pm(e);
-    std::printf("%-22s %14.3f %10.5f %6s  %s%s\n", af::family_label(m.family), m.log_likelihood,
-                m.ks, std::isfinite(m.p) ? fmt::format("{:.3f}", m.p).c_str() : "-", ps.c_str(),
-                m.note.empty() ? "" : ("  [" + m.note + "]").c_str());
-  }
-  if (!r.comparisons.empty()) {
-    std::printf(
-        "\nlikelihood ratios on the tail (R > 0 favours the first law; p small: the sign of R is "
-        "significant)\n");
-    std::printf("%-46s %12s %10s %8s  %s\n", "", "R", "R/(√n σ)", "p", "test");
-    for (const auto& c : r.comparisons)
-      std::printf("%-46s %12.4f %10.4f %8.4f  %s\n",
-                  fmt::format("{} vs {}", af::family_label(c.a), af::family_label(c.b)).c_str(),
-                  c.R, c.normalized, c.p,
-                  c.nested ? fmt::format("nested, chi2_{}", c.dof).c_str() : "Vuong");
-  }
-}
-
-int draw_plot(const FitCmdOptions& opt, const af::Sample& s, const af::FitResult& r) {
-  const fs::path out(opt.plot);
-  const fs::path dir = fs::temp_directory_path() / fmt::format("crackle_fit_{}", ::getpid());
-  fs::create_directories(dir);
-  const fs::path data = dir / "plot.json";
-  std::ofstream(data) << af::plot_json(s, r).dump() << "\n";
-  const fs::path scripts = find_figure_scripts("fit_plot.py", opt.scripts);
-  std::string python = opt.python;
-  if (python.empty()) {
-    const char* e = std::getenv("CRACKLE_PYTHON");
-    python = (e && *e) ? e : "/usr/bin/python3";
-  }
-  std::vector<std::string> args{python, (scripts / "fit_plot.py").string(), data.string(),
-                                out.string()};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  const std::string err = (dir / "plot.err").string();
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&fa, 1, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  int status = 0;
-  if (rc == 0)
-    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-    }
-  std::stringstream msg;
-  msg << std::ifstream(err).rdbuf();
-  fs::remove_all(dir);
-  if (rc != 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    std::fprintf(stderr,
-                 "crackle fit: error: --plot %s: %s failed (it needs matplotlib and numpy; "
-                 "--python to choose another):\n%s\n",
-                 opt.plot.c_str(), python.c_str(),
-                 rc != 0 ? "could not start it" : msg.str().c_str());
-    return 1;
-  }
-  if (!opt.quiet) std::fprintf(stderr, "crackle fit: plot written to %s\n", opt.plot.c_str());
-  return 0;
-}
 
 int cmd_fit(const FitCmdOptions& opt) {
   af::FitOptions fo;
@@ -175,9 +65,18 @@ int cmd_fit(const FitCmdOptions& opt) {
     if (opt.json) {
       std::printf("%s\n", af::to_json(r).dump(2).c_str());
     } else {
-      print_table(r);
+      std::fputs(af::to_table(r).c_str(), stdout);
     }
-    if (!opt.plot.empty()) return draw_plot(opt, s, r);
+    if (opt.plot.empty()) return 0;
+    const figures::FitPlot p = figures::draw_fit_plot(s, r, opt.plot, opt.python, opt.scripts);
+    if (!p.ok) {
+      std::fprintf(stderr,
+                   "crackle fit: error: --plot %s: %s failed (it needs matplotlib and numpy; "
+                   "--python to choose another):\n%s\n",
+                   opt.plot.c_str(), p.python.c_str(), p.log.c_str());
+      return 1;
+    }
+    if (!opt.quiet) std::fprintf(stderr, "crackle fit: plot written to %s\n", opt.plot.c_str());
     return 0;
   } catch (const af::InputError& e) {
     std::fprintf(stderr, "crackle fit: error: %s\n", e.what());

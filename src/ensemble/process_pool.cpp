@@ -6,6 +6,7 @@
 #include <spawn.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <csignal>
@@ -24,18 +25,37 @@ std::atomic<int> g_stop{0};
 extern "C" void on_stop(int sig) { g_stop.store(sig); }
 }  // namespace
 
-pid_t spawn(const std::string& exe, std::vector<std::string> args, const fs::path& log) {
+pid_t spawn(const std::string& exe, std::vector<std::string> args, const fs::path& log, const SpawnOptions& how) {
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
+  // The environment: this process's, with how.env's entries in place of those of the same name.
+  std::vector<std::string> env_s;
+  if (!how.env.empty()) {
+    const auto name = [](const std::string& kv) { return kv.substr(0, kv.find('=') + 1); };
+    for (char** e = environ; *e; ++e) {
+      const std::string kv(*e);
+      if (std::none_of(how.env.begin(), how.env.end(), [&](const std::string& x) { return name(x) == name(kv); }))
+        env_s.push_back(kv);
+    }
+    env_s.insert(env_s.end(), how.env.begin(), how.env.end());
+  }
+  std::vector<char*> envp;
+  for (auto& kv : env_s) envp.push_back(kv.data());
+  envp.push_back(nullptr);
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
-  const std::string log_s = log.string();
+  const std::string log_s = log.string(), err_s = how.err.string();
   posix_spawn_file_actions_addopen(&fa, 1, log_s.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  if (err_s.empty())
+    posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  else
+    posix_spawn_file_actions_addopen(&fa, 2, err_s.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
   pid_t pid = 0;
-  const int rc = posix_spawnp(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
+  char* const* const envv = how.env.empty() ? environ : envp.data();
+  const int rc = how.search_path ? posix_spawnp(&pid, exe.c_str(), &fa, nullptr, argv.data(), envv)
+                                 : posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), envv);
   posix_spawn_file_actions_destroy(&fa);
   if (rc != 0) throw std::runtime_error(fmt::format("cannot start {}: {}", exe, std::strerror(rc)));
   return pid;

@@ -18,10 +18,19 @@
 
 namespace crackle::ensemble {
 
+/// How spawn() starts a child beyond its arguments and log.
+struct SpawnOptions {
+  std::filesystem::path err;     ///< stderr to this file (truncated); empty: to the log with stdout
+  std::vector<std::string> env;  ///< NAME=value entries that replace or extend this process's environment
+  bool search_path = true;       ///< look `exe` up on PATH; false: `exe` is a file name as given
+};
+
 /// Starts `exe args...` (args[0] is the name the child sees) with stdout and stderr to `log`
 /// (truncated) and stdin from /dev/null; `exe` is looked up on PATH. "/proc/self/exe" starts this
-/// executable. Throws std::runtime_error when the child cannot be started.
-pid_t spawn(const std::string& exe, std::vector<std::string> args, const std::filesystem::path& log);
+/// executable. Throws std::runtime_error ("cannot start EXE: why") when the child cannot be
+/// started. The one process spawn of crackle: ensemble runs and the figure scripts both use it.
+pid_t spawn(const std::string& exe, std::vector<std::string> args, const std::filesystem::path& log,
+            const SpawnOptions& how = {});
 
 /// A child's exit code from its wait status: the code, or 128 + the signal that ended it.
 int exit_code(int status);

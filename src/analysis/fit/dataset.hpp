@@ -94,6 +94,9 @@ Model fitted_model(const FitResult& r, const ModelResult& m);
 
 /// The result as JSON (every number of the terminal table and more).
 nlohmann::json to_json(const FitResult& r);
+/// The terminal table of `crackle fit` (table.cpp): the data set, x_min and n_tail, then per law
+/// log L, KS D, p and the parameters with their bootstrap errors, then the likelihood ratios.
+std::string to_table(const FitResult& r);
 
 /// What `--plot` draws: the empirical CCDF and log-binned density of all values, and for every
 /// fitted law its CCDF and bin-averaged density, scaled by n_tail/n (computed here; the Python

@@ -215,3 +215,23 @@ TEST(FitDataset, BoundedSupportGivesAnalyzesFits) {
   const auto best = std::min_element(s.scan_ks.begin(), s.scan_ks.end()) - s.scan_ks.begin();
   EXPECT_EQ(s.scan_xmin[static_cast<std::size_t>(best)], s.xmin.value);
 }
+
+TEST(FitDataset, TheTableNamesTheDataXminEveryLawAndTheRatios) {
+  Sample s = as_sample(powerlaw_sample(400, 2.5, 11, true));
+  FitOptions o;
+  o.bootstrap = 0;
+  o.gof = 0;
+  o.threads = 1;
+  const FitResult r = fit_dataset(s, o);
+  const std::string t = to_table(r);
+  EXPECT_EQ(t.rfind("crackle fit synthetic: 400 values, discrete (detected: every value is an integer; "
+                    "--continuous to override)\nx_min = ", 0), 0U) << t;
+  EXPECT_NE(t.find("(Clauset's KS scan), n_tail = "), std::string::npos) << t;
+  EXPECT_NE(t.find("errors: bootstrap over the data, B = 0; p: semi-parametric bootstrap, 0 replicates per law"),
+            std::string::npos) << t;
+  EXPECT_NE(t.find("model                           log L       KS D      p  parameters (+- bootstrap sd)\n"),
+            std::string::npos) << t;
+  for (const auto& m : r.models) EXPECT_NE(t.find(std::string("\n") + family_label(m.family)), std::string::npos) << t;
+  EXPECT_NE(t.find("\nlikelihood ratios on the tail"), std::string::npos) << t;
+  EXPECT_EQ(t.back(), '\n');
+}

@@ -1,11 +1,11 @@
-#include "app/figure_scripts.hpp"
+#include "figures/scripts.hpp"
 
 #include <cstdlib>
 #include <stdexcept>
 #include <system_error>
 #include <vector>
 
-namespace crackle::app {
+namespace crackle::figures {
 namespace fs = std::filesystem;
 
 fs::path find_figure_scripts(const std::string& script, const std::string& given) {
@@ -16,7 +16,7 @@ fs::path find_figure_scripts(const std::string& script, const std::string& given
 #ifdef CRACKLE_SOURCE_DIR
   cands.push_back(fs::path(CRACKLE_SOURCE_DIR) / "src" / "figures");
 #endif
-  cands.push_back(fs::path(__FILE__).parent_path().parent_path() / "figures");
+  cands.push_back(fs::path(__FILE__).parent_path());  // this file sits beside the scripts
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
@@ -33,4 +33,10 @@ fs::path find_figure_scripts(const std::string& script, const std::string& given
                            "\n(--scripts DIR, CRACKLE_FIGURES_DIR or CRACKLE_SOURCE_DIR to point at the source tree's src/figures)");
 }
 
-}  // namespace crackle::app
+std::string python_interpreter(const std::string& given) {
+  if (!given.empty()) return given;
+  const char* e = std::getenv("CRACKLE_PYTHON");
+  return (e && *e) ? e : "/usr/bin/python3";
+}
+
+}  // namespace crackle::figures
