@@ -1,7 +1,7 @@
 // The study folder of `crackle accuracy` (issue 19: moved from cmd_accuracy.cpp): which runs are
 // still to do, and the report: the runs read back, analysed (study.hpp) and written as
 // DIR/accuracy.csv, DIR/accuracy.json, DIR/accuracy.md, with every invocation on the folder in
-// DIR/invocations.json. The runs themselves go through src/ensemble (cmd_accuracy.cpp).
+// DIR/invocations.json. The runs themselves go through src/ensemble (launch.cpp).
 #pragma once
 
 #include <cstddef>

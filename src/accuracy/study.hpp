@@ -17,7 +17,7 @@
 // fits of the reference.
 //
 // Everything here is a pure function of the plan and of parsed run summaries (tests/accuracy);
-// report.hpp reads the study folder and writes the report; cmd_accuracy.cpp launches the runs.
+// report.hpp reads the study folder and writes the report; launch.hpp launches the runs.
 #pragma once
 
 #include <array>
