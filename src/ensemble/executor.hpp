@@ -1,5 +1,5 @@
-// Runs an ensemble's run list (issues 18 and 19): `crackle sweep` and `crackle accuracy` both
-// call execute(). Each run is a `crackle run` child process in its own folder (launch_run: an
+// Runs an ensemble's run list (issues 18 and 19): `crackle sweep` (run_sweep, sweep.hpp) and
+// `crackle accuracy` (accuracy::run_study) both call execute(). Each run is a `crackle run` child process in its own folder (launch_run: an
 // interrupted run resumes from its checkpoint), a few at once; the Distributor spreads them over
 // MPI ranks or keeps a SLURM array task's chunk. SIGINT/SIGTERM stop the children (they write
 // their checkpoints) and leave a resumable ensemble.
