@@ -46,6 +46,9 @@ const RegisterCommand reg_figures{
        sub.add_option("--peak-drop", opt->pipe.peak_drop,
                       "force-peak drop rule for every run when analysing (0 = the runs' own analysis.peak_drop)")
            ->check(CLI::Range(0.0, 1.0));
+       sub.add_option("--peak-avalanche", opt->pipe.peak_avalanche,
+                      "force-peak avalanche rule for every run when analysing (-1 = the runs' own analysis.peak_avalanche)")
+           ->check(CLI::Range(-1.0, 1.0));
        sub.add_flag("-q,--quiet", opt->pipe.quiet, "less output");
        return std::function<int()>([opt] { return cmd_figures(*opt); });
      }}};

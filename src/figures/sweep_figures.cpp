@@ -96,7 +96,7 @@ FiguresResult draw_sweep_figures(const FiguresOptions& opt) {
     if (analysis == root) throw std::runtime_error("figures: --reanalyze needs the sweep folder, not an analysis folder");
     if (!opt.pipe.quiet) std::fprintf(stderr, "crackle figures: analysing %s first -> %s\n", root.c_str(), analysis.c_str());
     std::vector<pipeline::RunData> runs;
-    for (const auto& d : pipeline::find_run_dirs(root, analysis)) runs.push_back(pipeline::load_run(d, root, opt.pipe.curve_points, opt.pipe.t_corr, opt.pipe.peak_drop));
+    for (const auto& d : pipeline::find_run_dirs(root, analysis)) runs.push_back(pipeline::load_run(d, root, opt.pipe.curve_points, opt.pipe.t_corr, opt.pipe.peak_drop, opt.pipe.peak_avalanche));
     if (runs.empty()) throw std::runtime_error(fmt::format("{}: no analysis.json and no complete runs", root.string()));
     (void)pipeline::run_pipeline(runs, opt.pipe, analysis);
   }
