@@ -106,7 +106,9 @@ std::optional<LargeAvalanche> first_large_avalanche(const std::vector<model::For
 ForcePeak run_force_peak(const std::vector<model::ForceSample>& samples, const std::vector<model::BreakEvent>& events,
                          std::size_t n_beams, std::size_t w, double drop, double avalanche) {
   const auto big = first_large_avalanche(samples, events, n_beams, avalanche);
-  return force_peak(samples, w, ForceSignal::elastic, drop, big ? big->t : std::numeric_limits<double>::infinity());
+  ForcePeak p = force_peak(samples, w, ForceSignal::elastic, drop, big ? big->t : std::numeric_limits<double>::infinity());
+  if (p.cut) p.cut_breaks = big->breaks;
+  return p;
 }
 
 double damage_at(const std::vector<model::BreakEvent>& events, double t_peak, std::size_t n_beams) {

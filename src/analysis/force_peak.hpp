@@ -35,6 +35,7 @@ struct ForcePeak {
   bool dropped = false;       ///< the scan stopped at a drop of the force below (1 − drop) × its running maximum
   double force_after = 0.0;   ///< largest candidate force after that drop (0 if none): a post-failure rise
   bool cut = false;           ///< the scan ended at cut_t (the first large avalanche, see first_large_avalanche)
+  std::size_t cut_breaks = 0; ///< run_force_peak: the breaks of that avalanche when it ended the scan
 };
 
 /// Peak of the constitutive curve: the largest candidate force before the first candidate below

@@ -147,6 +147,7 @@ nlohmann::json make_summary(const scene::SceneDef& def, const model::Specimen& s
     j["peak_deflection"] = peak.deflection;
     j["smooth_window"] = peak.window;
     if (peak.dropped) j["force_max_after_peak"] = peak.force_after;
+    if (peak.cut) j["peak_before_avalanche_of"] = peak.cut_breaks;  // docs/model.md #33: the scan ended there
     j["damage_at_peak"] = analysis::damage_at(world.events(), peak.t, world.breakable_count());
   }
   const auto e = world.energy();

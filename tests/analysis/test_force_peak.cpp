@@ -124,6 +124,7 @@ TEST(ForcePeak, TheScanEndsAtTheFirstAvalancheThatCutsAFractionOfTheWeakLine) {
   EXPECT_EQ(p.index, 3u);  // the break point itself is the last candidate
   EXPECT_DOUBLE_EQ(p.force, 0.5);
   EXPECT_TRUE(p.cut);
+  EXPECT_EQ(p.cut_breaks, 3u);
   EXPECT_FALSE(p.dropped);
   EXPECT_DOUBLE_EQ(damage_at(e, p.t, 10), 0.1);
   // 3 of 10 is below 0.4: no avalanche is that large, and without the rule the jam is the peak.
