@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <initializer_list>
 #include <stdexcept>
 
 namespace crackle::physics {
@@ -45,20 +46,19 @@ void QuasiStaticDriver::state(model::StateArchive& ar) {
   ar.pod(tail_force_);
   ar.pod(tail_steps_);
   ar.pod(resumes_);
-  for (bool* b : {&peak_.any, &peak_.fixed, &peak_.group}) {
-    auto v = static_cast<std::uint8_t>(*b);
-    ar.pod(v);
-    *b = v != 0;
-  }
+  auto flags = [&ar](std::initializer_list<bool*> bs) {  // bools as one byte each
+    for (bool* b : bs) {
+      auto v = static_cast<std::uint8_t>(*b);
+      ar.pod(v);
+      *b = v != 0;
+    }
+  };
+  flags({&peak_.any, &peak_.fixed, &peak_.group});
   for (double* x : {&peak_.force, &peak_.deflection, &peak_.last_d, &peak_.group_force, &peak_.group_deflection}) ar.pod(*x);
   ar.pod(peak_.group_events);
   // A load advance under way (a checkpoint between two of its solves).
   ar.tag("load_advance");
-  for (bool* b : {&adv_.active, &adv_.bracketed}) {
-    auto v = static_cast<std::uint8_t>(*b);
-    ar.pod(v);
-    *b = v != 0;
-  }
+  flags({&adv_.active, &adv_.bracketed});
   for (double* x : {&adv_.d_start, &adv_.f_start, &adv_.u_start, &adv_.glo, &adv_.ghi, &adv_.cap}) ar.pod(*x);
   for (Advance::Point* pt : {&adv_.lo, &adv_.hi}) {
     ar.pod(pt->d);
@@ -141,7 +141,7 @@ void QuasiStaticDriver::note_equilibrium() {
   }
 }
 
-bool QuasiStaticDriver::end_at_deflection_limit(double d_start, double f_start, double u_start, double lo_d, double lo_f) {
+void QuasiStaticDriver::end_at_deflection_limit(double d_start, double f_start, double u_start, double lo_d, double lo_f) {
   if (lo_d > d_start) {  // the advance so far: its loading time and plate work
     w_.book_load_advance(d_start, f_start, lo_d, lo_f, u_start);
     w_.advance_clock((lo_d - d_start) / def_.plates.speed);
@@ -152,7 +152,6 @@ bool QuasiStaticDriver::end_at_deflection_limit(double d_start, double f_start, 
                       "halves are jammed between the plates or tied by a beam that does not break",
                       peak_.force, peak_.deflection, def_.quasi_static.end_deflection * peak_.deflection, intact),
           false);
-  return false;
 }
 
 QuasiStaticDriver::Did QuasiStaticDriver::advance_once() {
@@ -170,9 +169,9 @@ QuasiStaticDriver::Did QuasiStaticDriver::advance_once() {
       // One equilibrium solve of the load advance per call, so that a signal, a checkpoint or
       // a kill between two solves finds the advance's bracket in the driver's state.
       const auto t0 = Clock::now();
-      const bool ended = !load_solve() ? !adv_.active : true;
+      load_solve();
       stats_.load_seconds += seconds_since(t0);
-      return ended ? Did::equilibrium : Did::solve;
+      return adv_.active ? Did::solve : Did::equilibrium;  // ended: a break reached, or the run stopped
     }
     case State::avalanche: break;
   }
@@ -257,10 +256,14 @@ void QuasiStaticDriver::restart_quiet_clock() {
   tail_steps_ = 0;
 }
 
+QuasiStaticDriver::Advance::Point QuasiStaticDriver::here() const {
+  return {w_.deflection(), w_.max_failure().value, w_.force_sample().f_elastic, w_.positions()};
+}
+
 void QuasiStaticDriver::begin_load_advance() {
   Advance& a = adv_;
   a = Advance{};
-  a.lo = Advance::Point{w_.deflection(), w_.max_failure().value, w_.force_sample().f_elastic, w_.positions()};
+  a.lo = here();
   a.d_start = a.lo.d;
   a.f_start = a.lo.f;
   a.u_start = w_.beam_energy();
@@ -268,24 +271,25 @@ void QuasiStaticDriver::begin_load_advance() {
   a.active = true;
 }
 
-bool QuasiStaticDriver::load_solve() {
+void QuasiStaticDriver::load_solve() {
   const auto& qs = def_.quasi_static;
   const double target_hi = 1.0 + qs.break_tol;
   Advance& a = adv_;
   using Point = Advance::Point;
-  auto here = [&] { return Point{w_.deflection(), w_.max_failure().value, w_.force_sample().f_elastic, w_.positions()}; };
-  auto end = [&](bool r) {
-    a.active = false;
-    return r;
-  };
+  auto end = [&] { a.active = false; };
   if (!a.active) {
     begin_load_advance();
-    if (w_.breakable_count() == w_.broken_count()) return end(fail("no intact weak-line beam is left to load"));
+    if (w_.breakable_count() == w_.broken_count()) {
+      fail("no intact weak-line beam is left to load");
+      return end();
+    }
   }
   const double guard = def_.specimen.height;  // a plate deeper than the bar is tall: no break can be found
-  if (a.k >= qs.max_bracket)
-    return end(fail(fmt::format("no plate displacement with the largest failure index in [1, {}] after {} equilibrium solves "
-                                "(quasi_static.max_bracket)", target_hi, qs.max_bracket)));
+  if (a.k >= qs.max_bracket) {
+    fail(fmt::format("no plate displacement with the largest failure index in [1, {}] after {} equilibrium solves "
+                     "(quasi_static.max_bracket)", target_hi, qs.max_bracket));
+    return end();
+  }
   ++a.k;
   double d;
   std::vector<double> guess;
@@ -317,10 +321,13 @@ bool QuasiStaticDriver::load_solve() {
     w_.set_positions(a.lo.q);
     w_.hold_plate(a.lo.d);
     w_.static_residual();
-    return end(end_at_deflection_limit(a.d_start, a.f_start, a.u_start, a.lo.d, a.lo.f));
+    end_at_deflection_limit(a.d_start, a.f_start, a.u_start, a.lo.d, a.lo.f);
+    return end();
   }
-  if (d > a.d_start + guard)
-    return end(fail(fmt::format("no weak-line beam reaches its threshold before the plate has moved {:.4g} l_p (the bar's height)", guard)));
+  if (d > a.d_start + guard) {
+    fail(fmt::format("no weak-line beam reaches its threshold before the plate has moved {:.4g} l_p (the bar's height)", guard));
+    return end();
+  }
   w_.set_positions(guess);
   w_.hold_plate(d);
   const StaticReport rep = w_.solve_equilibrium(false);
@@ -345,9 +352,9 @@ bool QuasiStaticDriver::load_solve() {
       ++stats_.unstable_advances;
       stats_.failed_advances += too_many;
       begin_avalanche(a.d_start, a.f_start, a.u_start, a.lo.d + a.cap, a.lo.f);
-      return end(true);
+      return end();
     }
-    return false;
+    return;
   }
   stats_.max_residual = std::max(stats_.max_residual, rep.residual);
   a.cap = std::min(qs.max_increment, 2.0 * a.cap);  // a solve that converged lets the advance grow back
@@ -365,7 +372,7 @@ bool QuasiStaticDriver::load_solve() {
     last_increment_ = p.d - a.d_start;
     ++stats_.load_advances;
     begin_avalanche(a.d_start, a.f_start, a.u_start, p.d, p.f);
-    return end(true);
+    return end();
   }
   const double target = 1.0 + 0.5 * qs.break_tol;
   if (p.g < 1.0) {
@@ -381,7 +388,6 @@ bool QuasiStaticDriver::load_solve() {
     if (!a.bracketed) a.glo = a.lo.g - target;
     a.bracketed = true;
   }
-  return false;
 }
 
 QuasiStaticDriver::StartState QuasiStaticDriver::first_break_state(World& probe, const scene::SceneDef& def,

@@ -81,11 +81,11 @@ class QuasiStaticDriver {
   void note_equilibrium();
   /// Ends the run at the last equilibrium of a load advance that would take the plate past
   /// quasi_static.end_deflection × the deflection at the force peak (lo: that equilibrium).
-  bool end_at_deflection_limit(double d_start, double f_start, double u_start, double lo_d, double lo_f);
+  void end_at_deflection_limit(double d_start, double f_start, double u_start, double lo_d, double lo_f);
   /// The load advance to the next break, one equilibrium solve per call (it starts one when none
-  /// is under way). Returns true when the advance ended in a break (an avalanche begins); false
-  /// when it goes on (adv_.active) or the run stopped (world finished).
-  bool load_solve();
+  /// is under way). The advance has ended when adv_.active is false again: in a break (an
+  /// avalanche begins) or with the run stopped (world finished).
+  void load_solve();
   void begin_load_advance();
   /// Book the load advance d_start → d (forces f_start, f; beam energy u_start at d_start), advance
   /// the clock by its loading time and start an avalanche there.
@@ -120,6 +120,7 @@ class QuasiStaticDriver {
     double cap = 0.0;                   // largest advance of the next solve
     std::int64_t failed_solves = 0, k = 0;
   } adv_;
+  Advance::Point here() const;  // the world's state as a point of the bracket
   // The force peak as the analysis will find it (note_equilibrium).
   struct PeakTrack {
     bool any = false;                   // a candidate has been seen
