@@ -81,6 +81,19 @@ bool QuasiStaticDriver::fail(const std::string& what) {
             false);
     return false;
   }
+  const bool running = !peak_.fixed && large_avalanche();  // the crack is running in this avalanche
+  if ((peak_.fixed || running) && def_.quasi_static.end_past_peak) {
+    // Past the force peak the analysis has what it needs (t_peak, F_peak, D): the state the
+    // solver cannot find is that of broken halves jammed between the plates (seen: half-size
+    // bending m = 1 seed 18, 98 of 100 beams broken, F = 1.82 against the peak's 0.59 at δ =
+    // 10.4 l_p, a relaxation with residual 3e-4 after 4 resumes). docs/model.md #35.
+    w_.stop(fmt::format("the bar failed: past the force peak ({:.4g} at δ = {:.6g} l_p) no equilibrium at δ = {:.6g} l_p, "
+                        "{} weak-line beam(s) intact (quasi_static.end_past_peak; {})",
+                        running ? peak_.group_force : peak_.force, running ? peak_.group_deflection : peak_.deflection,
+                        w_.deflection(), intact, what),
+            false);
+    return false;
+  }
   const double f_now = w_.force_sample().f_elastic;
   if (w_.broken_count() > 0 && f_max_ > 0.0 && f_now < def_.quasi_static.failed_force * f_max_) {
     // The pieces carry (almost) no load where the solver gave up: a mechanism, with no
@@ -106,16 +119,22 @@ QuasiStaticDriver::Did QuasiStaticDriver::advance() {
   return did;
 }
 
+bool QuasiStaticDriver::large_avalanche() const {
+  // The avalanche that started at the last break point has broken at least peak_avalanche of the
+  // weak line: the peak is the best candidate up to that break point (analysis::first_large_avalanche).
+  const PeakTrack& p = peak_;
+  const std::size_t events = w_.events().size();
+  const double need = def_.analysis.peak_avalanche * static_cast<double>(w_.breakable_count());
+  return p.group && def_.analysis.peak_avalanche > 0.0 && events > p.group_events &&
+         static_cast<double>(events - p.group_events) >= need;
+}
+
 void QuasiStaticDriver::note_equilibrium() {
   PeakTrack& p = peak_;
   if (p.fixed) return;
   const double f = w_.force_sample().f_elastic, d = w_.deflection();
   const std::size_t events = w_.events().size();
-  const double need = def_.analysis.peak_avalanche * static_cast<double>(w_.breakable_count());
-  // The avalanche that started at the last break point has broken at least peak_avalanche of the
-  // weak line: the peak is the best candidate up to that break point (analysis::first_large_avalanche).
-  if (p.group && def_.analysis.peak_avalanche > 0.0 && events > p.group_events &&
-      static_cast<double>(events - p.group_events) >= need) {
+  if (large_avalanche()) {
     p.fixed = true;
     p.force = p.group_force;
     p.deflection = p.group_deflection;
@@ -211,8 +230,12 @@ QuasiStaticDriver::Did QuasiStaticDriver::advance_once() {
 
 void QuasiStaticDriver::end_avalanche() {
   const auto t0 = Clock::now();
-  const auto rep = w_.solve_equilibrium(true);
+  auto rep = w_.solve_equilibrium(true);
   stats_.relax_seconds += seconds_since(t0);
+  if (fail_relax_from_ > 0 && ++relaxations_ >= fail_relax_from_) {
+    rep.converged = false;
+    rep.message = "no equilibrium (test hook fail_relaxations_from)";
+  }
   if (!rep.converged) {
     if (resumes_ < static_cast<std::uint64_t>(def_.quasi_static.relax_resumes)) {
       // No equilibrium near the state the avalanche died out in (a relaxation stalled at a

@@ -73,6 +73,10 @@ class QuasiStaticDriver {
   /// booked as a quasi-static load advance from rest.
   static void start_dynamic(World& world, const StartState& st);
 
+  /// Test hook: from the n-th relaxation of an avalanche on (1 = the first), report it as finding
+  /// no equilibrium, whatever the solver says; 0 = never (the default). Not checkpointed.
+  void fail_relaxations_from(std::uint64_t n) { fail_relax_from_ = n; }
+
  private:
   enum class State { start, loading, avalanche };
   Did advance_once();
@@ -105,6 +109,7 @@ class QuasiStaticDriver {
   double tail_force_ = 0.0;             // sum of the plate force over the steps since the last break
   std::uint64_t tail_steps_ = 0;
   std::uint64_t resumes_ = 0;           // failed relaxations since the last load advance
+  std::uint64_t relaxations_ = 0, fail_relax_from_ = 0;  // the test hook fail_relaxations_from
   // A load advance under way (load_solve): its start, the bracket [lo, hi] on the break's δ.
   struct Advance {
     struct Point {
@@ -121,6 +126,7 @@ class QuasiStaticDriver {
     std::int64_t failed_solves = 0, k = 0;
   } adv_;
   Advance::Point here() const;  // the world's state as a point of the bracket
+  bool large_avalanche() const;  // the avalanche since the last break point fixes the peak (#33)
   // The force peak as the analysis will find it (note_equilibrium).
   struct PeakTrack {
     bool any = false;                   // a candidate has been seen

@@ -94,6 +94,7 @@ struct QuasiStaticDef {
   std::int64_t end_intact = 1;       ///< the bar has failed when no equilibrium can be found with at most this many weak-line beams intact
   double failed_force = 0.02;        ///< the bar has failed when an avalanche ends with the mean plate force below this × the peak
   double end_deflection = 4.0;       ///< the run ends when the plate would pass this × the deflection at the force peak (#33 rules), once the peak is past; 0 = never
+  bool end_past_peak = true;         ///< a solver failure past the force peak (#32, #33 rules) ends the run as failed, not as an error (#35)
   std::string linear_solver = "gmres";  ///< Newton's linear solves: "lu" (factorize the tangent every iteration) or "gmres" (Jacobian-free, the last LU as preconditioner)
   double krylov_tol = 1e-6;          ///< gmres: relative residual of one linear solve
   std::int64_t krylov_max = 40;      ///< gmres: iterations before the tangent is re-factorized at the current state

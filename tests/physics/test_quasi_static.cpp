@@ -365,25 +365,42 @@ struct LoggedRun {
   std::string reason;
   double deflection = 0.0, clock_error = 0.0, residual = 0.0, plate_work = 0.0;
   std::size_t n_beams = 0;
+  bool unstable = false;
+  // Per relaxation of an avalanche (an equilibrium reached after dynamic steps): the breaks so far
+  // and the plate deflection.
+  std::vector<std::size_t> relax_events;
+  std::vector<double> relax_deflection;
 };
-LoggedRun logged_qs_run(const std::string& end_deflection) {
-  auto def = small_bar({"plates.driving=quasi_static", "breaking.lambda_eps=100", "breaking.lambda_theta=1",
-                        "breaking.m=2", "specimen.seed=3", "breaking.seed=3", "quasi_static.end_deflection=" + end_deflection});
+LoggedRun logged_qs_run(const std::string& end_deflection, std::uint64_t fail_relax_from = 0,
+                        const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> sets = {"plates.driving=quasi_static", "breaking.lambda_eps=100", "breaking.lambda_theta=1",
+                                   "breaking.m=2", "specimen.seed=3", "breaking.seed=3",
+                                   "quasi_static.end_deflection=" + end_deflection};
+  sets.insert(sets.end(), extra.begin(), extra.end());
+  auto def = small_bar(sets);
   const auto sp = model::build_specimen(def);
   physics::World w(sp, def);
   physics::QuasiStaticDriver drv(w, def);
+  drv.fail_relaxations_from(fail_relax_from);
   LoggedRun r;
   auto log_eq = [&] {
     r.equilibria.push_back(w.force_sample());
     r.equilibria.back().equilibrium = true;
   };
   log_eq();
+  bool stepped = false;
   while (!w.finished()) {
-    const bool eq = drv.advance() == physics::QuasiStaticDriver::Did::equilibrium;
+    const auto did = drv.advance();
+    const bool eq = did == physics::QuasiStaticDriver::Did::equilibrium;
+    if (eq && stepped && !w.finished()) {
+      r.relax_events.push_back(w.events().size());
+      r.relax_deflection.push_back(w.deflection());
+    }
+    stepped = did == physics::QuasiStaticDriver::Did::step;
     if (eq && !w.finished()) log_eq();
     while (r.break_deflection.size() < w.events().size()) r.break_deflection.push_back(w.deflection());
   }
-  EXPECT_FALSE(w.unstable()) << w.reason();
+  r.unstable = w.unstable();
   r.events = w.events();
   r.reason = w.reason();
   r.deflection = w.deflection();
@@ -405,6 +422,7 @@ LoggedRun logged_qs_run(const std::string& end_deflection) {
 // the run without the stop, bit for bit; and the clock and the energy account must still close.
 TEST(QuasiStatic, EndDeflectionStopsAJammedRunPastThePeakAsTheAnalysisSeesIt) {
   const LoggedRun full = logged_qs_run("0");
+  ASSERT_FALSE(full.unstable) << full.reason;
   ASSERT_EQ(full.reason, "all weak-line beams broken");
   const auto pk = analysis::run_force_peak(full.equilibria, full.events, full.n_beams, 1, 0.5, 0.2);
   ASSERT_GT(pk.deflection, 0.0);
@@ -412,6 +430,7 @@ TEST(QuasiStatic, EndDeflectionStopsAJammedRunPastThePeakAsTheAnalysisSeesIt) {
   ASSERT_GT(last, 1.2 * pk.deflection) << "the small bar breaks no beam well past its peak: pick another seed";
   const double R = 0.5 * (1.0 + last / pk.deflection);
   const LoggedRun cut = logged_qs_run(std::to_string(R));
+  EXPECT_FALSE(cut.unstable) << cut.reason;
   EXPECT_NE(cut.reason.find("quasi_static.end_deflection"), std::string::npos) << cut.reason;
   EXPECT_LE(cut.deflection, R * pk.deflection * (1.0 + 1e-12));
   // The breaks with the plate below R × δ_peak, and no other.
@@ -427,4 +446,56 @@ TEST(QuasiStatic, EndDeflectionStopsAJammedRunPastThePeakAsTheAnalysisSeesIt) {
   EXPECT_EQ(pk_cut.deflection, pk.deflection);
   EXPECT_LT(cut.clock_error, 1e-9);
   EXPECT_LT(std::abs(cut.residual), 2e-3 * cut.plate_work);
+}
+
+// A solver failure past the force peak (docs/model.md #35). The same small bar, its relaxations made
+// to fail (the driver's test hook) from one of them on. Past the peak the run must end as failed,
+// not as an error, with the breaks up to that relaxation those of the run that never failed, and
+// the same force peak for the analysis; with quasi_static.end_past_peak = false it must stop with
+// the error of relax_resumes, as it must when the first relaxation fails, before the peak.
+TEST(QuasiStatic, ASolverFailurePastThePeakEndsTheRunAsFailedAndBeforeItAsAnError) {
+  const LoggedRun full = logged_qs_run("0");
+  ASSERT_FALSE(full.unstable) << full.reason;
+  const auto pk = analysis::run_force_peak(full.equilibria, full.events, full.n_beams, 1, 0.5, 0.2);
+  ASSERT_GT(pk.deflection, 0.0);
+  ASSERT_GE(full.relax_events.size(), 3u);
+  // The first relaxation at or past the peak's break point with more than end_intact = 1 beam
+  // intact (at most one intact ends the run as failed anyway), and the first of all, before the
+  // peak. On this bar (12 beams) that is the relaxation of the avalanche that runs the crack: 8
+  // breaks at the peak's δ, so the driver must see the crack run from the breaks alone (#33), before
+  // the avalanche has found an equilibrium.
+  std::uint64_t late = 0;
+  for (std::size_t k = 0; k < full.relax_events.size() && late == 0; ++k)
+    if (full.relax_deflection[k] >= pk.deflection && full.relax_events[k] + 1 < full.n_beams) late = k + 1;
+  ASSERT_GT(late, 0u) << "no relaxation past the peak with two beams intact: pick another seed";
+  ASSERT_LT(full.relax_deflection.front(), pk.deflection);
+
+  const LoggedRun past = logged_qs_run("0", late);
+  EXPECT_FALSE(past.unstable) << past.reason;
+  EXPECT_NE(past.reason.find("quasi_static.end_past_peak"), std::string::npos) << past.reason;
+  const std::size_t kept = full.relax_events[late - 1];
+  ASSERT_GE(past.events.size(), kept);
+  for (std::size_t i = 0; i < kept; ++i) {
+    EXPECT_EQ(past.events[i].beam, full.events[i].beam);
+    EXPECT_EQ(past.events[i].t, full.events[i].t);
+  }
+  const auto pk_past = analysis::run_force_peak(past.equilibria, past.events, past.n_beams, 1, 0.5, 0.2);
+  EXPECT_EQ(pk_past.deflection, pk.deflection);
+  EXPECT_EQ(pk_past.force, pk.force);
+
+  // Without resumes the failure comes before the avalanche has logged any equilibrium: the driver
+  // must see from its breaks alone that the crack runs.
+  const LoggedRun now = logged_qs_run("0", late, {"quasi_static.relax_resumes=0"});
+  EXPECT_FALSE(now.unstable) << now.reason;
+  EXPECT_NE(now.reason.find("quasi_static.end_past_peak"), std::string::npos) << now.reason;
+  const auto pk_now = analysis::run_force_peak(now.equilibria, now.events, now.n_beams, 1, 0.5, 0.2);
+  EXPECT_EQ(pk_now.deflection, pk.deflection);
+
+  const LoggedRun off = logged_qs_run("0", late, {"quasi_static.end_past_peak=false"});
+  EXPECT_TRUE(off.unstable) << off.reason;
+  EXPECT_NE(off.reason.find("quasi_static.relax_resumes"), std::string::npos) << off.reason;
+
+  const LoggedRun early = logged_qs_run("0", 1);
+  EXPECT_TRUE(early.unstable) << early.reason;
+  EXPECT_NE(early.reason.find("quasi_static.relax_resumes"), std::string::npos) << early.reason;
 }

@@ -14,6 +14,8 @@
 #include <string>
 #include <thread>
 
+#include "analysis/events_io.hpp"
+#include "analysis/force_peak.hpp"
 #include "io/checkpoint.hpp"
 #include "run/run.hpp"
 #include "scene/scene.hpp"
@@ -149,4 +151,44 @@ TEST(RunLibrary, BadInputThrowsBeforeAnyFolderExists) {
   resume.resume = d / "nothing";
   resume.quiet = true;
   EXPECT_THROW(crackle::run::execute(resume), crackle::io::CheckpointError);
+}
+
+// summary.json's force peak in a quasi-static run whose crack runs in one avalanche (docs/model.md
+// #33): the small bar of the driver tests (16 × 6 l_p, bending limit, m = 2, seed 3) breaks 8 of its
+// 12 weak-line beams in the avalanche at its peak. The summary must name that avalanche's breaks
+// (peak_before_avalanche_of) and give the peak and D that the analysis finds in the run's own
+// events.csv and force.csv; with analysis.peak_avalanche = 0 the scan is not cut and the key is absent.
+TEST(RunLibrary, TheSummaryNamesTheAvalancheThatEndedTheForcePeakScan) {
+  auto run = [](const std::string& name, const std::string& fraction) {
+    const fs::path d = temp_dir(name);
+    RunRequest req;
+    req.scene = kStretching;
+    req.set = {"specimen.length=16", "specimen.height=6", "plates.side=2", "plates.support_inset=1",
+               "plates.speed=0.002", "specimen.seed=3", "breaking.seed=3", "integrator.scheme=verlet",
+               "integrator.dt_fraction=0.5", "plates.driving=quasi_static", "breaking.m=2",
+               "breaking.lambda_eps=100", "breaking.lambda_theta=1", "run.threads=1",
+               "analysis.peak_avalanche=" + fraction};
+    req.out = d / "run";
+    req.quiet = true;
+    const RunResult r = crackle::run::execute(req);
+    EXPECT_EQ(r.status, RunResult::Status::complete) << r.reason;
+    return std::make_pair(d / "run", r.breakable);
+  };
+  const auto [cut, n] = run("avalanche_cut", "0.2");
+  const auto s = summary_of(cut);
+  const auto events = crackle::analysis::read_events_csv((cut / "events.csv").string());
+  const auto force = crackle::analysis::read_force_csv((cut / "force.csv").string());
+  const auto big = crackle::analysis::first_large_avalanche(force, events, n, 0.2);
+  ASSERT_TRUE(big.has_value()) << "no avalanche breaks a fifth of the weak line: pick another seed";
+  ASSERT_TRUE(s.contains("peak_before_avalanche_of")) << s.dump(1);
+  EXPECT_EQ(s["peak_before_avalanche_of"].get<std::size_t>(), big->breaks);
+  EXPECT_GE(static_cast<double>(big->breaks), 0.2 * static_cast<double>(n));
+  const auto pk = crackle::analysis::run_force_peak(force, events, n, 1, 0.5, 0.2);
+  EXPECT_EQ(s["peak_time"].get<double>(), pk.t);
+  EXPECT_EQ(s["peak_force"].get<double>(), pk.force);
+  EXPECT_LE(pk.t, big->t);
+  EXPECT_EQ(s["damage_at_peak"].get<double>(), crackle::analysis::damage_at(events, pk.t, n));
+  // Without the rule the peak scan runs on, and the key is absent.
+  const auto s0 = summary_of(run("avalanche_off", "0").first);
+  EXPECT_FALSE(s0.contains("peak_before_avalanche_of")) << s0.dump(1);
 }
