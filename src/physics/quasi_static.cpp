@@ -224,11 +224,12 @@ QuasiStaticDriver::Did QuasiStaticDriver::advance_once() {
             false);
     return Did::equilibrium;
   }
-  end_avalanche();
-  return Did::equilibrium;
+  // A relaxation that found no equilibrium is not logged as one: its state is where the solver
+  // stopped, and the avalanche goes on from it.
+  return end_avalanche() || w_.finished() ? Did::equilibrium : Did::solve;
 }
 
-void QuasiStaticDriver::end_avalanche() {
+bool QuasiStaticDriver::end_avalanche() {
   const auto t0 = Clock::now();
   auto rep = w_.solve_equilibrium(true);
   stats_.relax_seconds += seconds_since(t0);
@@ -246,11 +247,11 @@ void QuasiStaticDriver::end_avalanche() {
       ++stats_.relax_resumes;
       restart_quiet_clock();
       state_ = State::avalanche;
-      return;
+      return false;
     }
     fail(fmt::format("relaxing after the avalanche ({} time(s) resumed, quasi_static.relax_resumes): {}", resumes_,
                      rep.message));
-    return;
+    return false;
   }
   stats_.max_residual = std::max(stats_.max_residual, rep.residual);
   if (w_.max_failure().value >= 1.0) {
@@ -258,9 +259,10 @@ void QuasiStaticDriver::end_avalanche() {
     ++stats_.restarts;
     restart_quiet_clock();
     state_ = State::avalanche;
-    return;
+    return true;
   }
   state_ = State::loading;
+  return true;
 }
 
 void QuasiStaticDriver::begin_avalanche(double d_start, double f_start, double u_start, double d, double f) {

@@ -50,7 +50,8 @@ class QuasiStaticDriver {
   enum class Did {
     step,         ///< one integrated step of an avalanche
     equilibrium,  ///< relaxed after an avalanche, or loaded to the next break: a new equilibrium
-    solve,        ///< one equilibrium solve of a load advance still under way: nothing to log
+    solve,        ///< an equilibrium solve with nothing to log: one of a load advance still under
+                  ///< way, or a relaxation that found no equilibrium (the avalanche goes on)
   };
   /// One unit of work. When the run cannot go on (solver failure, no break possible) it stops
   /// the world with a message naming the case (world.finished(), world.unstable()).
@@ -95,7 +96,7 @@ class QuasiStaticDriver {
   /// the clock by its loading time and start an avalanche there.
   void begin_avalanche(double d_start, double f_start, double u_start, double d, double f);
   void restart_quiet_clock();
-  void end_avalanche();
+  bool end_avalanche();  // false: no equilibrium, the avalanche's dynamics goes on
   bool fail(const std::string& what);
 
   World& w_;

@@ -399,7 +399,8 @@ RunResult execute(const RunRequest& request) {
         while (rs.next_checkpoint_t <= world.time()) rs.next_checkpoint_t += def.output.checkpoint_every;
       if (by_wall || by_time) write_checkpoint();
     }
-    if (did == physics::QuasiStaticDriver::Did::solve && term_in_advance != 0 && ++advance_solves == term_in_advance)
+    if (did == physics::QuasiStaticDriver::Did::solve && !driver->in_avalanche() && term_in_advance != 0 &&
+        ++advance_solves == term_in_advance)
       ::raise(SIGTERM);
     if ((kill_at_call != 0 && rs.calls == kill_at_call) ||
         (kill_at_break != 0 && breaks_before < kill_at_break && rs.seen_breaks >= kill_at_break))
