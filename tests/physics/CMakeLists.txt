@@ -18,3 +18,6 @@ target_link_libraries(test_neighbour_overlap PRIVATE crackle_warnings)
 # The equilibrium solver and the quasi-static driver (issue 16): seconds.
 crackle_test(test_quasi_static LABEL unit SOURCES test_quasi_static.cpp LIBS crackle_physics crackle_model crackle_scene crackle_analysis)
 target_link_libraries(test_quasi_static PRIVATE crackle_warnings)
+# The shared-edge overlap model of bonded neighbours against the exact clipping (issue 20).
+crackle_test(test_shared_edge LABEL unit SOURCES test_shared_edge.cpp LIBS crackle_geometry crackle_physics crackle_model crackle_scene)
+target_link_libraries(test_shared_edge PRIVATE crackle_warnings)
