@@ -20,6 +20,7 @@
 #include "physics/beam_law.hpp"
 #include "physics/contact_law.hpp"
 #include "physics/integrator.hpp"
+#include "physics/shared_edge.hpp"
 #include "scene/scene.hpp"
 
 namespace crackle::physics {
@@ -55,6 +56,9 @@ struct ContactStats {
   double max_pair_overlap = 0.0;    ///< largest grain–grain overlap area seen [l_p²]
   std::uint64_t pairs = 0;          ///< candidate grain pairs in the current neighbour list
   std::uint64_t neighbour_pairs = 0;///< of which tessellation neighbours (bonded or broken)
+  // contact.bonded_overlap = "shared_edge" (docs/model.md #35): bonded pairs evaluated by the
+  // closed form, and those of them handed to the exact clipping (of which by the rotation bound)
+  std::uint64_t shared_edge = 0, shared_edge_fallbacks = 0, shared_edge_rotation = 0;
 };
 
 /// Stability estimate of the time step.
@@ -353,6 +357,13 @@ class World {
   static_assert(sizeof(Pair) == 56);
   std::vector<Pair> pairs_;
   Pushes pair_push_;
+  // contact.bonded_overlap = "shared_edge": the model's rest constants, and the pairs it evaluates
+  // (the bonded certified pairs whose constants are valid; laid out with the pairs, layout_pairs)
+  bool shared_edge_ = false;
+  std::vector<SharedEdgeRest> shared_rest_;  // per beam id
+  SliverBatch sliver_batch_;                 // the bonded pairs the model evaluates, by slot
+  std::vector<std::uint32_t> others_;        // the other pairs' slots, ascending
+  std::vector<std::uint8_t> sliver_status_;  // per batch entry, written by the batch
   std::vector<std::int32_t> sep_edge_;  // per pair: last separating edge (find_separating_edge), -1: none
   // The forces pass. Per tile of grains: partial sums (beam energy and Kelvin–Voigt power,
   // contact powers and statistics), so that reductions do not depend on the thread count, and
@@ -360,6 +371,7 @@ class World {
   struct TileSums {
     double u = 0.0, p_beam = 0.0, pe = 0.0, pd = 0.0, max_area = 0.0;
     std::uint64_t evaluated = 0, multi = 0, no_chord = 0;
+    std::uint64_t sliver = 0, fallback = 0, rotation = 0;  // shared-edge model
   };
   std::vector<TileSums> tile_sums_;
   std::vector<double> tile_work_;

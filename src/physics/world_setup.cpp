@@ -177,6 +177,16 @@ World::World(const model::Specimen& sp, const scene::SceneDef& def) : sp_(sp), d
     adj_[be.j].emplace_back(be.i, static_cast<std::uint32_t>(b));
     shared_[b] = find_shared_edge(sp, be);
   }
+  shared_edge_ = def.contact.bonded_overlap == "shared_edge";
+  if (shared_edge_) {
+    shared_rest_.assign(nb, SharedEdgeRest{});
+    for (std::size_t b = 0; b < nb; ++b) {
+      const auto& be = sp.beams[b];
+      const auto Pi = sp.initial_polygon(be.i), Pj = sp.initial_polygon(be.j);
+      if (shared_[b].i0 < 0 || Pi.size() > geometry::kMaxChainVertices || Pj.size() > geometry::kMaxChainVertices) continue;
+      shared_rest_[b] = shared_edge_rest(Pi, Pj, shared_[b], geometry::chain_index(shared_[b], Pi.size(), Pj.size()));
+    }
+  }
   if (def.effects.beams)
     for (std::uint32_t b = 0; b < nb; ++b) intact_.push_back(b);
   avx2_ = def.run.simd && have_avx2();
@@ -359,6 +369,27 @@ void World::rebuild_beam_slots() {
 
 void World::layout_pairs() {
   pair_push_.layout(n_, pairs_.size(), [&](std::size_t s) { return std::pair{pairs_[s].i, pairs_[s].j}; });
+  // The shared-edge model's constants for the bonded certified pairs; every other pair (unbonded,
+  // or a broken bond) keeps an invalid entry and takes the exact clipping.
+  sliver_batch_.clear();
+  others_.clear();
+  if (!shared_edge_) return;
+  for (std::size_t s = 0; s < pairs_.size(); ++s) {
+    const Pair& p = pairs_[s];
+    const SharedEdgeRest* rest = nullptr;
+    if (p.cert.i0 >= 0 && def_.effects.beams)
+      for (const auto& [nb, b] : adj_[p.i])
+        if (nb == p.j && !broken_[b] && shared_rest_[b].valid()) rest = &shared_rest_[b];
+    const auto slot = static_cast<std::uint32_t>(s);
+    if (rest == nullptr) {
+      others_.push_back(slot);
+      continue;
+    }
+    const std::uint32_t fi = first_vertex_[p.i], fj = first_vertex_[p.j];
+    const std::uint32_t v[4] = {fi + p.chain.a[1], fi + p.chain.a[2], fj + p.chain.b[1], fj + p.chain.b[2]};
+    sliver_batch_.add(slot, p.i, p.j, v, p.damp_scale, *rest);
+  }
+  sliver_status_.assign(sliver_batch_.size(), 0);
 }
 
 void World::relayout() {

@@ -345,7 +345,7 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
     }
     lanes.n = 0;
   };
-  for (std::size_t s = s0; s < s1; ++s) {
+  auto visit = [&](std::size_t s) {
     const Pair& pr = pairs_[s];
     const std::uint32_t i = pr.i, j = pr.j;
     // No force unless a contact is found below (a lane's result overwrites this in flush).
@@ -358,23 +358,53 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
         lanes.put(polygon(i).data(), polygon(j).data(), pr.chain, pr.cert, pos_.data() + 3 * i, pos_.data() + 3 * j,
                   vel_.data() + 3 * i, vel_.data() + 3 * j, pr.damp_scale, static_cast<std::uint32_t>(s));
         if (lanes.n == NeighbourLanes::W) flush();
-        continue;
+        return;
       }
       const double dphi = pos_[3 * i + 2] - pos_[3 * j + 2];
       geometry::Overlap o;
       const auto res = geometry::neighbour_overlap(polygon(i), polygon(j), {pos_[3 * i], pos_[3 * i + 1]},
                                                    {pos_[3 * j], pos_[3 * j + 1]}, dphi, pr.cert, min_area_, o);
-      if (res == geometry::NeighbourResult::separated) continue;
+      if (res == geometry::NeighbourResult::separated) return;
       if (res == geometry::NeighbourResult::computed) {
         if (o.valid) apply(s, o);
-        continue;
+        return;
       }
     } else {
       const double* bxi = box_.data() + 4 * i;
       const double* bxj = box_.data() + 4 * j;
-      if (bxi[0] > bxj[2] || bxj[0] > bxi[2] || bxi[1] > bxj[3] || bxj[1] > bxi[3]) continue;
+      if (bxi[0] > bxj[2] || bxj[0] > bxi[2] || bxi[1] > bxj[3] || bxj[1] > bxi[3]) return;
     }
     generic(s);
+  };
+  if (shared_edge_) {
+    // contact.bonded_overlap = "shared_edge": the bonded pairs of this range by the closed form
+    // (entries sorted by slot), those it hands back and all other pairs by the exact path.
+    const auto& slots = sliver_batch_.slot;
+    const std::size_t e0 = static_cast<std::size_t>(std::lower_bound(slots.begin(), slots.end(), s0) - slots.begin());
+    const std::size_t e1 = static_cast<std::size_t>(std::lower_bound(slots.begin(), slots.end(), s1) - slots.begin());
+    SliverRun run{pos_.data(), vel_.data(), verts_.front().data(), pair_push_.push, sliver_status_.data()};
+    if (avx512_)
+      sliver_batch_avx512<Damping, Friction>(sliver_batch_, e0, e1, grain_contact_, min_area_, run);
+    else if (avx2_)
+      sliver_batch_avx2<Damping, Friction>(sliver_batch_, e0, e1, grain_contact_, min_area_, run);
+    else
+      sliver_batch_scalar<Damping, Friction>(sliver_batch_, e0, e1, grain_contact_, min_area_, run);
+    part.pe += run.pe;
+    part.pd += run.pd;
+    part.evaluated += run.contacts;
+    part.max_area = std::max(part.max_area, run.max_area);
+    part.sliver += e1 - e0;
+    for (std::size_t e = e0; e < e1; ++e) {
+      if (sliver_status_[e] < kSliverFallback) continue;
+      ++part.fallback;
+      part.rotation += sliver_status_[e] == kSliverRotation;
+      visit(slots[e]);
+    }
+    const std::size_t o0 = static_cast<std::size_t>(std::lower_bound(others_.begin(), others_.end(), s0) - others_.begin());
+    const std::size_t o1 = static_cast<std::size_t>(std::lower_bound(others_.begin(), others_.end(), s1) - others_.begin());
+    for (std::size_t k = o0; k < o1; ++k) visit(others_[k]);
+  } else {
+    for (std::size_t s = s0; s < s1; ++s) visit(s);
   }
   flush();
 }
@@ -480,6 +510,9 @@ void World::phase_forces() {
     stats_.evaluated += part.evaluated;
     stats_.multi_crossing += part.multi;
     stats_.no_chord += part.no_chord;
+    stats_.shared_edge += part.sliver;
+    stats_.shared_edge_fallbacks += part.fallback;
+    stats_.shared_edge_rotation += part.rotation;
     stats_.max_pair_overlap = std::max(stats_.max_pair_overlap, part.max_area);
   }
   u_beam_step_ = u;

@@ -160,6 +160,9 @@ nlohmann::json make_summary(const scene::SceneDef& def, const model::Specimen& s
                    {"rebuilds", cs.rebuilds}, {"max_plate_overlap", cs.max_plate_overlap},
                    {"max_plate_overlap_over_mean_area", cs.max_plate_overlap / sp.mean_grain_area()},
                    {"max_pair_overlap", cs.max_pair_overlap}};
+  if (def.contact.bonded_overlap == "shared_edge")  // docs/model.md #35
+    j["contacts"]["shared_edge"] = {{"evaluated", cs.shared_edge}, {"fallbacks", cs.shared_edge_fallbacks},
+                                    {"fallbacks_rotation", cs.shared_edge_rotation}};
   j["wall_time_s"] = wall;
   j["grain_steps_per_s"] = static_cast<double>(world.step_count()) * static_cast<double>(sp.grains.size()) / wall;
   nlohmann::json phases = nlohmann::json::object();

@@ -100,6 +100,7 @@ const std::vector<KeySpec>& key_specs() {
       spec("contact", &S::contact, "friction", &ContactDef::friction, "-", "Coulomb coefficient μ between grains", at_least(0)),
       spec("contact", &S::contact, "tangential_damping", &ContactDef::tangential_damping, "-", "γ_t in F_t = -sgn(v_t) min(γ_t sqrt(m_eff E t)|v_t|, μ F_n)", at_least(0)),
       spec("contact", &S::contact, "skin", &ContactDef::skin, "l_p", "neighbour-list skin: the list is rebuilt when a grain moved skin/2", above(0)),
+      spec("contact", &S::contact, "bonded_overlap", &ContactDef::bonded_overlap, "-", "overlap of bonded neighbours: exact (polygon clipping) or shared_edge (a closed form in the relative motion at the shared edge, exact to first order, falling back to the clipping where its assumptions fail; docs/model.md #35)", {}, {"exact", "shared_edge"}),
       // [damping]
       spec("damping", &S::damping, "beam_eta", &DampingDef::beam_eta, "τ", "Kelvin–Voigt time η of the beams", at_least(0)),
       spec("damping", &S::damping, "global", &DampingDef::global, "1/τ", "global drag rate γ_g (force -γ_g m v, torque -γ_g I ω)", at_least(0)),

@@ -105,6 +105,7 @@ struct ContactDef {
   double friction = 0.3;             ///< μ between grains (Coulomb cap)
   double tangential_damping = 0.5;   ///< γ_t: F_t = -sgn(v_t) min(γ_t sqrt(m_eff E t)|v_t|, μ F_n)
   double skin = 0.3;                 ///< neighbour-list skin [l_p]
+  std::string bonded_overlap = "exact";  ///< overlap of bonded neighbours: "exact" (clipping) | "shared_edge" (closed form, docs/model.md #35)
 };
 
 struct DampingDef {

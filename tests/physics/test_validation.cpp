@@ -247,14 +247,15 @@ TEST(Validation, EventLogAndFinalStateHashIsTheSameOnOneAndTwoThreads) {
   // and the final positions and velocities, bit for bit. It is printed, not stored: a stored
   // value would pin the libm of one platform (the large-angle fallbacks of fast_math.hpp).
   // simd: "avx512" (the default: AVX-512 where the processor has it, else AVX2), "avx2", "off".
-  auto run = [](int threads, bool nested = false, const std::string& simd = "avx512") {
+  // bonded: contact.bonded_overlap (docs/model.md #35).
+  auto run = [](int threads, bool nested = false, const std::string& simd = "avx512", const std::string& bonded = "exact") {
     auto def = scene::parse_scene(
         "", "test",
         {"specimen.length=100", "specimen.height=45", "specimen.seed=11", "breaking.seed=3", "plates.side=4",
          "plates.support_inset=2", "plates.speed=0.5", "breaking.lambda_eps=100", "breaking.lambda_theta=0.02",
          "breaking.m=2", "run.max_steps=300", "run.threads=" + std::to_string(threads),
          std::string("run.simd=") + (simd == "off" ? "false" : "true"),
-         "run.simd_isa=" + (simd == "off" ? std::string("avx2") : simd)});
+         "run.simd_isa=" + (simd == "off" ? std::string("avx2") : simd), "contact.bonded_overlap=" + bonded});
     const auto sp = model::build_specimen(def);
     std::uint64_t hash = 0;
     std::size_t events = 0;
@@ -324,6 +325,19 @@ TEST(Validation, EventLogAndFinalStateHashIsTheSameOnOneAndTwoThreads) {
   // The four-lane contact kernel gives the eight-lane kernel's bits.
   EXPECT_EQ(h1, h6) << "run.simd_isa = avx2 against avx512";
   EXPECT_EQ(h1, h7) << "run.simd_isa = avx2 against avx512, two threads";
+  // The shared-edge model of the bonded overlaps: the same bits on 1 and 2 threads, and with four
+  // and eight lanes (the batch's forms perform the same operations).
+  const auto [s1, m1, q1] = run(1, false, "avx512", "shared_edge");
+  const auto [s2, m2, q2] = run(2, false, "avx512", "shared_edge");
+  const auto [s3, m3, q3] = run(2, false, "avx2", "shared_edge");
+  const auto [s4, m4, q4] = run(1, false, "off", "shared_edge");
+  const auto [s5, m5, q5] = run(2, false, "off", "shared_edge");
+  EXPECT_GT(m1, 0u);
+  EXPECT_EQ(m1, m2);
+  EXPECT_EQ(s1, s2) << "shared_edge, 1 against 2 threads";
+  EXPECT_EQ(s1, s3) << "shared_edge, avx2 against avx512";
+  EXPECT_EQ(s4, s5) << "shared_edge, run.simd = false, 1 against 2 threads";
+  EXPECT_NE(s1, h1) << "the model must change the run (else it was not used)";
   RecordProperty("avx512", physics::have_avx512() ? "yes" : "not on this processor");
   RecordProperty("hash", std::to_string(h1));
   RecordProperty("events", std::to_string(n1));

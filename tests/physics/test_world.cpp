@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -271,4 +273,76 @@ TEST(World, FreeRigidMotionFeelsNoForce) {
   EXPECT_NEAR(w.positions()[0], 0.5 + 0.3 * w.time(), 1e-12);
   EXPECT_NEAR(w.positions()[4], 0.5 - 0.2 * w.time(), 1e-12);
   EXPECT_NEAR(w.energy().beam_elastic, 0.0, 1e-24);
+}
+
+// A two-grain oscillator held by its beam and, in compression, by the overlap force of the bonded
+// pair, undamped, started at its rest shape with grain 1 moving in with a slip and a spin, so that
+// the sliver is not symmetric (docs/model.md #35). K + U_beam + U_contact is conserved with both
+// overlap models to the error of the energy account, which integrates the contact's power by the
+// rectangle rule: first order in Δt (the drift must halve with Δt, ≤ 0.6× asserted). The two models
+// give the same motion to the shared-edge model's accuracy (third order in the overlap, whose depth
+// here is ~1 % of the edge: ≲ 10⁻⁵ relative; asserted below 10⁻⁴ of the amplitude), and leave
+// the same energy in the contact account when the grains are apart (the overlap law is not a
+// potential force; docs/model.md, known limitations).
+TEST(World, TwoGrainOscillatorConservesEnergyWithBothOverlapModels) {
+  struct Result {
+    double drift = 0.0, left = 0.0, max_contact = 0.0;
+    int apart_phases = 0;
+    std::vector<double> q;
+    physics::ContactStats stats;
+  };
+  auto run = [](const std::string& model, double dt_fraction) {
+    const auto sp = two_squares();
+    auto def = scene::parse_scene("", "test", {"integrator.scheme=gear5", "integrator.dt_fraction=" + std::to_string(dt_fraction),
+                                               "effects.plates=false", "effects.breaking=false",
+                                               "effects.beam_damping=false", "effects.friction=false",
+                                               "effects.contact_damping=false", "run.stop_when_broken=false",
+                                               "contact.bonded_overlap=" + model});
+    physics::World w(sp, def);
+    w.set_grain_state(1, {1.5, 0.5}, 0.0, {-0.01, 0.001}, 0.004);
+    const auto e0 = w.energy();
+    const double E0 = e0.kinetic + e0.beam_elastic + e0.contact_elastic;
+    Result r;
+    bool was_apart = false;
+    const double t_end = 20000.0 * w.dt() * 0.05 / dt_fraction;  // 20000 steps at dt_fraction 0.05
+    while (w.time() < t_end) {
+      w.step();
+      const auto e = w.energy();
+      r.drift = std::max(r.drift, std::abs(e.kinetic + e.beam_elastic + e.contact_elastic - E0) / E0);
+      r.max_contact = std::max(r.max_contact, e.contact_elastic);
+      // Apart: the gap between the edge copies exceeds what the relative rotation lets a corner reach.
+      const auto& q = w.positions();
+      const bool apart = q[3] - q[0] - 1.0 > 0.6 * std::abs(q[5] - q[2]) + 1e-4;
+      if (apart) r.left = std::max(r.left, std::abs(e.contact_elastic));
+      r.apart_phases += apart && !was_apart;
+      was_apart = apart;
+    }
+    r.left /= r.max_contact;
+    r.max_contact /= E0;
+    r.q = w.positions();
+    r.stats = w.contact_stats();
+    return r;
+  };
+  const Result ex = run("exact", 0.05), ex2 = run("exact", 0.025);
+  const Result se = run("shared_edge", 0.05), se2 = run("shared_edge", 0.025);
+  std::printf("energy drift: exact %.3e (dt/2: %.3e), shared_edge %.3e (dt/2: %.3e); contact energy left when apart "
+              "%.3e / %.3e of its largest; %d phases apart\n",
+              ex.drift, ex2.drift, se.drift, se2.drift, ex.left, se.left, ex.apart_phases);
+  for (const Result* r : {&ex, &se}) {
+    EXPECT_GT(r->apart_phases, 10);
+    EXPECT_GT(r->max_contact, 0.1) << "the contact must take part";
+    EXPECT_LT(r->drift, 1e-3);
+  }
+  EXPECT_LT(ex2.drift, 0.6 * ex.drift);
+  EXPECT_LT(se2.drift, 0.6 * se.drift);
+  EXPECT_NEAR(se.drift, ex.drift, 0.05 * ex.drift);
+  EXPECT_NEAR(se.left, ex.left, 0.05 * ex.left);
+  double dq = 0.0;
+  for (std::size_t k = 0; k < ex.q.size(); ++k) dq = std::max(dq, std::abs(ex.q[k] - se.q[k]));
+  std::printf("largest difference of the final positions: %.3e (amplitude 0.01)\n", dq);
+  EXPECT_LT(dq, 1e-4 * 0.01);
+  EXPECT_GT(se.stats.shared_edge, 1000u);
+  // (A few at the onsets of contact, where the sliver is shorter than 4× its ends' reach.)
+  EXPECT_LT(se.stats.shared_edge_fallbacks, se.stats.shared_edge / 1000);
+  EXPECT_EQ(ex.stats.shared_edge, 0u);
 }

@@ -21,6 +21,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "model/build.hpp"
@@ -60,11 +61,13 @@ struct Report {
   std::size_t steps = 0, broken = 0, breakable = 0;
 };
 
-class Hard : public ::testing::TestWithParam<Case> {};
+// Each case with both overlap models of bonded neighbours (contact.bonded_overlap, docs/model.md #35).
+class Hard : public ::testing::TestWithParam<std::tuple<Case, const char*>> {};
 
 TEST_P(Hard, StaysPhysicalOrStopsWithADiagnostic) {
-  const Case c = GetParam();
+  const Case c = std::get<0>(GetParam());
   scene::SceneDef def = scene::load_scene(scene_path(c.name));
+  def.contact.bonded_overlap = std::get<1>(GetParam());
   const model::Specimen sp = model::build_specimen(def);
   if (c.dt_over_limit > 0.0) def.integrator.dt = c.dt_over_limit * physics::estimate_time_step(sp, def).dt_crit;
   if (c.expect == Expect::refused) {
@@ -119,6 +122,13 @@ TEST_P(Hard, StaysPhysicalOrStopsWithADiagnostic) {
   r.plate_overlap = w.contact_stats().max_plate_overlap / mean_area;
   r.pair_overlap = w.contact_stats().max_pair_overlap / mean_area;
   RecordProperty("reason", r.reason);
+  if (def.contact.bonded_overlap == "shared_edge") {
+    const auto& cs = w.contact_stats();
+    RecordProperty("shared_edge_fallbacks", std::to_string(cs.shared_edge_fallbacks) + " of " + std::to_string(cs.shared_edge));
+    if (def.effects.bonded_contacts) {
+      EXPECT_GT(cs.shared_edge, 0u) << c.name << ": the model was not used";
+    }
+  }
   RecordProperty("steps", std::to_string(r.steps));
   RecordProperty("kinetic_over_work", std::to_string(r.max_kinetic_over_work));
   RecordProperty("plate_overlap_over_mean_area", std::to_string(r.plate_overlap));
@@ -178,14 +188,15 @@ const Case kCases[] = {
     {"qs_arrest_restart", Expect::broken, 0.0, 6}, {"qs_snap_back", Expect::failed},
 };
 
-std::string case_name(const ::testing::TestParamInfo<Case>& info) {
-  std::string n = info.param.name;
+std::string case_name(const ::testing::TestParamInfo<std::tuple<Case, const char*>>& info) {
+  std::string n = std::string(std::get<0>(info.param).name) + "_" + std::get<1>(info.param);
   for (char& ch : n)
     if (ch == '.') ch = '_';
   return n;
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, Hard, ::testing::ValuesIn(kCases), case_name);
+INSTANTIATE_TEST_SUITE_P(Scenes, Hard, ::testing::Combine(::testing::ValuesIn(kCases), ::testing::Values("exact", "shared_edge")),
+                         case_name);
 
 TEST(HardScenes, EveryHardSceneHasACase) {
   // A scene added to scenes/hard/ without a case here would never run.
