@@ -206,6 +206,21 @@ Plan make_plan(Preset preset, const scene::SceneDef& base, const std::vector<std
     }
     plan.families.push_back(std::move(f));
   }
+
+  // The overlap model of bonded neighbours (issue 20, docs/model.md #35): the shared-edge closed
+  // form against the exact clipping, the reference, on the same seeds.
+  {
+    Family f;
+    f.knob = "bonded_overlap";
+    f.description = "overlap of bonded neighbours: the shared-edge closed form against the exact clipping";
+    const bool base_exact = base.contact.bonded_overlap == "exact";
+    const std::size_t ex = base_exact ? 0 : b.add("bonded_exact", {"contact.bonded_overlap=\"exact\""});
+    const std::size_t se = base_exact ? b.add("bonded_shared_edge", {"contact.bonded_overlap=\"shared_edge\""}) : 0;
+    f.members = {ex, se};
+    f.values = {"exact", "shared_edge"};
+    f.reference = ex;
+    plan.families.push_back(std::move(f));
+  }
   return plan;
 }
 

@@ -27,6 +27,7 @@ STYLE = {  # knob: (colour, marker, legend)
     "loading_speed": ("tab:orange", "s", "loading speed $v_0$"),
     "resolution": ("tab:green", "^", "cells across $L_c$"),
     "effects": ("tab:red", "D", "effect left out"),
+    "bonded_overlap": ("tab:purple", "v", "bonded overlap model"),
 }
 
 

@@ -23,9 +23,7 @@ inline V vabs(V a) { return std::abs(a); }
 inline V keep(M m, V a) { return m ? a : 0.0; }
 constexpr std::size_t kLanes = 1;
 inline V loadu(const double* p) { return *p; }
-inline V gather(const double* base, const std::uint32_t* idx, std::size_t stride, std::size_t off) {
-  return base[idx[0] * stride + off];
-}
+inline V gather(const double* base, const std::uint32_t* idx) { return base[idx[0]]; }
 inline void store_lanes(double* p, V v) { *p = v; }
 
 #include "physics/shared_edge_kernel.inc"
@@ -92,7 +90,7 @@ Sliver shared_edge_overlap(const Vec2& A1, const Vec2& A2, const Vec2& B1, const
 }
 
 void SliverBatch::clear() {
-  for (auto* v : {&slot, &i, &j, &va1, &va2, &vb1, &vb2}) v->clear();
+  for (auto* v : {&slot, &i3, &j3, &va1, &va2, &vb1, &vb2}) v->clear();
   for (auto* v : {&damp, &w, &inv_w, &ki1, &ki2, &dj1s, &dj1y, &dj2s, &dj2y, &f0s, &f0y, &inv_f0sq, &h_max, &kappa})
     v->clear();
 }
@@ -100,12 +98,12 @@ void SliverBatch::clear() {
 void SliverBatch::add(std::uint32_t s, std::uint32_t gi, std::uint32_t gj, const std::uint32_t v[4], double d,
                       const SharedEdgeRest& r) {
   slot.push_back(s);
-  i.push_back(gi);
-  j.push_back(gj);
-  va1.push_back(v[0]);
-  va2.push_back(v[1]);
-  vb1.push_back(v[2]);
-  vb2.push_back(v[3]);
+  i3.push_back(3 * gi);
+  j3.push_back(3 * gj);
+  va1.push_back(2 * v[0]);
+  va2.push_back(2 * v[1]);
+  vb1.push_back(2 * v[2]);
+  vb2.push_back(2 * v[3]);
   damp.push_back(d);
   w.push_back(r.w);
   inv_w.push_back(r.inv_w);

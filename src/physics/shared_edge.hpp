@@ -68,12 +68,14 @@ Sliver shared_edge_overlap(const Vec2& A1, const Vec2& A2, const Vec2& B1, const
 
 /// The bonded pairs that the shared-edge model evaluates, one array per quantity, in ascending
 /// pair slot: the slot (the pair's place in the World's pair list, whose push it writes), the
-/// grains, the world vertex indices of A1, A2 (P_i) and B1, B2 (P_j), the damping scale and the
-/// rest constants (SharedEdgeRest).
+/// grains' offsets 3 i, 3 j in the pose and velocity arrays, the offsets 2 v of A1, A2 (P_i) and
+/// B1, B2 (P_j) in the world vertex array (x, y per vertex), the damping scale and the rest
+/// constants (SharedEdgeRest). (Offsets, not indices: the gathers need no multiplication.)
 struct SliverBatch {
-  std::vector<std::uint32_t> slot, i, j, va1, va2, vb1, vb2;
+  std::vector<std::uint32_t> slot, i3, j3, va1, va2, vb1, vb2;
   std::vector<double> damp, w, inv_w, ki1, ki2, dj1s, dj1y, dj2s, dj2y, f0s, f0y, inv_f0sq, h_max, kappa;
   void clear();
+  /// Pair `slot` of grains i, j, vertex indices v = (A1, A2, B1, B2).
   void add(std::uint32_t slot, std::uint32_t i, std::uint32_t j, const std::uint32_t v[4], double damp,
            const SharedEdgeRest& r);
   [[nodiscard]] std::size_t size() const { return slot.size(); }

@@ -29,9 +29,8 @@ inline V sel(M m, V a, V b) { return _mm256_blendv_pd(b, a, m); }
 inline V keep(M m, V a) { return _mm256_and_pd(m, a); }  // m ? a : 0
 inline V vsqrt(V a) { return _mm256_sqrt_pd(a); }
 inline V vabs(V a) { return _mm256_andnot_pd(splat(-0.0), a); }
-inline V gather(const double* base, const std::uint32_t* idx, int stride, int off) {
-  const __m128i k = _mm_loadu_si128(reinterpret_cast<const __m128i*>(idx));
-  const __m128i at = _mm_add_epi32(_mm_mullo_epi32(k, _mm_set1_epi32(stride)), _mm_set1_epi32(off));
+inline V gather(const double* base, const std::uint32_t* idx) {
+  const __m128i at = _mm_loadu_si128(reinterpret_cast<const __m128i*>(idx));
   // (The masked form: the unmasked one starts from an undefined register, which GCC 12 reports.)
   return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), base, at, _mm256_castsi256_pd(_mm256_set1_epi64x(-1)), 8);
 }

@@ -31,9 +31,8 @@ inline V keep(M m, V a) { return _mm512_maskz_mov_pd(m, a); }
 // maybe-uninitialized.)
 inline V vsqrt(V a) { return _mm512_maskz_sqrt_pd(0xFF, a); }
 inline V vabs(V a) { return _mm512_andnot_pd(splat(-0.0), a); }
-inline V gather(const double* base, const std::uint32_t* idx, int stride, int off) {
-  const __m256i k = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(idx));
-  const __m256i at = _mm256_add_epi32(_mm256_mullo_epi32(k, _mm256_set1_epi32(stride)), _mm256_set1_epi32(off));
+inline V gather(const double* base, const std::uint32_t* idx) {
+  const __m256i at = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(idx));
   return _mm512_mask_i32gather_pd(_mm512_setzero_pd(), 0xFF, at, base, 8);
 }
 

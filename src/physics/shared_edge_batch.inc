@@ -1,24 +1,32 @@
 // The shared-edge batch (shared_edge.hpp) for one lane width: the including file defines, besides
-// the lane operations of shared_edge_kernel.inc, kLanes, loadu(const double*), gather(base, idx,
-// stride, offset) (base[idx[l] * stride + offset] per lane) and store_lanes(double*, V). It defines
+// the lane operations of shared_edge_kernel.inc, kLanes, loadu(const double*), gather(base, idx)
+// (base[idx[l]] per lane) and store_lanes(double*, V). It defines
 // run_batch<Damping, Friction>, which does whole groups of kLanes entries and returns where it
 // stopped; the caller does the rest with the scalar form (the same operations).
 // NOLINTBEGIN
+/// Sums in entry order, kept in registers (a store through run.push could alias run's doubles).
+struct BatchSums {
+  double pe = 0.0, pd = 0.0, max_area = 0.0;
+  std::uint64_t contacts = 0;
+};
+
 template <bool Damping, bool Friction>
-void batch_group(const SliverBatch& B, std::size_t e, const ContactParams& p, double min_area, SliverRun& run) {
-  const std::uint32_t* I = B.i.data() + e;
-  const std::uint32_t* J = B.j.data() + e;
+[[gnu::always_inline]] inline void batch_group(const SliverBatch& B, std::size_t e, const ContactParams& p,
+                                               double min_area, const SliverRun& run, Push* push,
+                                               std::uint8_t* status, BatchSums& sums) {
+  const std::uint32_t* I = B.i3.data() + e;
+  const std::uint32_t* J = B.j3.data() + e;
   const double* verts = run.verts;
   SliverIn in;
-  in.a1x = gather(verts, B.va1.data() + e, 2, 0);
-  in.a1y = gather(verts, B.va1.data() + e, 2, 1);
-  in.a2x = gather(verts, B.va2.data() + e, 2, 0);
-  in.a2y = gather(verts, B.va2.data() + e, 2, 1);
-  in.b1x = gather(verts, B.vb1.data() + e, 2, 0);
-  in.b1y = gather(verts, B.vb1.data() + e, 2, 1);
-  in.b2x = gather(verts, B.vb2.data() + e, 2, 0);
-  in.b2y = gather(verts, B.vb2.data() + e, 2, 1);
-  in.dphi = gather(run.pos, I, 3, 2) - gather(run.pos, J, 3, 2);
+  in.a1x = gather(verts + 0, B.va1.data() + e);
+  in.a1y = gather(verts + 1, B.va1.data() + e);
+  in.a2x = gather(verts + 0, B.va2.data() + e);
+  in.a2y = gather(verts + 1, B.va2.data() + e);
+  in.b1x = gather(verts + 0, B.vb1.data() + e);
+  in.b1y = gather(verts + 1, B.vb1.data() + e);
+  in.b2x = gather(verts + 0, B.vb2.data() + e);
+  in.b2y = gather(verts + 1, B.vb2.data() + e);
+  in.dphi = gather(run.pos + 2, I) - gather(run.pos + 2, J);
   in.w = loadu(B.w.data() + e);
   in.inv_w = loadu(B.inv_w.data() + e);
   in.ki1 = loadu(B.ki1.data() + e);
@@ -34,16 +42,16 @@ void batch_group(const SliverBatch& B, std::size_t e, const ContactParams& p, do
   in.kappa = loadu(B.kappa.data() + e);
   const SliverOut o = sliver_core(in, min_area);
   SliverBodies bodies;
-  bodies.rix = gather(run.pos, I, 3, 0);
-  bodies.riy = gather(run.pos, I, 3, 1);
-  bodies.rjx = gather(run.pos, J, 3, 0);
-  bodies.rjy = gather(run.pos, J, 3, 1);
-  bodies.vix = gather(run.vel, I, 3, 0);
-  bodies.viy = gather(run.vel, I, 3, 1);
-  bodies.wi = gather(run.vel, I, 3, 2);
-  bodies.vjx = gather(run.vel, J, 3, 0);
-  bodies.vjy = gather(run.vel, J, 3, 1);
-  bodies.wj = gather(run.vel, J, 3, 2);
+  bodies.rix = gather(run.pos + 0, I);
+  bodies.riy = gather(run.pos + 1, I);
+  bodies.rjx = gather(run.pos + 0, J);
+  bodies.rjy = gather(run.pos + 1, J);
+  bodies.vix = gather(run.vel + 0, I);
+  bodies.viy = gather(run.vel + 1, I);
+  bodies.wi = gather(run.vel + 2, I);
+  bodies.vjx = gather(run.vel + 0, J);
+  bodies.vjy = gather(run.vel + 1, J);
+  bodies.wj = gather(run.vel + 2, J);
   bodies.damp = loadu(B.damp.data() + e);
   const SliverForce f = sliver_force<Damping, Friction>(o, bodies, p);
   alignas(64) double fx[kLanes], fy[kLanes], ti[kLanes], tj[kLanes], pel[kLanes], pdis[kLanes], area[kLanes], st[kLanes];
@@ -57,14 +65,15 @@ void batch_group(const SliverBatch& B, std::size_t e, const ContactParams& p, do
   store_lanes(st, sel(o.fallback, sel(o.rot, splat(double{kSliverRotation}), splat(double{kSliverFallback})),
                       sel(o.contact, splat(double{kSliverContact}), splat(double{kSliverNone}))));
   // In entry order, whatever the width: the same sums.
+  const std::uint32_t* slot = B.slot.data() + e;
   for (std::size_t l = 0; l < kLanes; ++l) {
-    run.push[B.slot[e + l]] = Push{fx[l], fy[l], {ti[l], tj[l]}};
-    run.pe += pel[l];
-    run.pd += pdis[l];
-    run.max_area = area[l] > run.max_area ? area[l] : run.max_area;
+    push[slot[l]] = Push{fx[l], fy[l], {ti[l], tj[l]}};
+    sums.pe += pel[l];
+    sums.pd += pdis[l];
+    sums.max_area = area[l] > sums.max_area ? area[l] : sums.max_area;
     const auto code = static_cast<std::uint8_t>(st[l]);
-    run.contacts += code == kSliverContact;
-    run.status[e + l] = code;
+    sums.contacts += code == kSliverContact;
+    status[e + l] = code;
   }
 }
 
@@ -72,7 +81,14 @@ template <bool Damping, bool Friction>
 std::size_t run_batch(const SliverBatch& B, std::size_t begin, std::size_t end, const ContactParams& p,
                       double min_area, SliverRun& run) {
   std::size_t e = begin;
-  for (; e + kLanes <= end; e += kLanes) batch_group<Damping, Friction>(B, e, p, min_area, run);
+  BatchSums sums{run.pe, run.pd, run.max_area, run.contacts};
+  Push* const push = run.push;
+  std::uint8_t* const status = run.status;
+  for (; e + kLanes <= end; e += kLanes) batch_group<Damping, Friction>(B, e, p, min_area, run, push, status, sums);
+  run.pe = sums.pe;
+  run.pd = sums.pd;
+  run.max_area = sums.max_area;
+  run.contacts = sums.contacts;
   return e;
 }
 // NOLINTEND

@@ -43,7 +43,7 @@ inline V end_cut(V y, V ka, V qa, V kb, V qb, V s0, bool upper) {
 /// cut is active there, at the kink when the active cut changes, at the top corner when P_i's cut
 /// is active there. One or three of them; of three the exact model's chord takes the pair farthest
 /// apart, i.e. (to first order) the one farthest out along s.
-inline void sliver_end(V H, V ka, V qa, V kb, V qb, V s0, bool upper, V& iD, V& iD2, V& iyD, V& extent, V& xd,
+[[gnu::always_inline]] inline void sliver_end(V H, V ka, V qa, V kb, V qb, V s0, bool upper, V& iD, V& iD2, V& iyD, V& extent, V& xd,
                        V& xy) {
   const V zero = splat(0.0);
   // Where the two cut lines cross: y* = (qb - qa)/(ka - kb), clamped into [0, H].
@@ -91,7 +91,7 @@ struct SliverOut {
   M fallback, rot, contact;
 };
 
-inline SliverOut sliver_core(const SliverIn& in, double min_area) {
+[[gnu::always_inline]] inline SliverOut sliver_core(const SliverIn& in, double min_area) {
   const V zero = splat(0.0), half = splat(0.5);
   // The frame of P_i's edge; |A2 − A1| = w (a rigid grain), so no square root.
   const V ex = (in.a2x - in.a1x) * in.inv_w, ey = (in.a2y - in.a1y) * in.inv_w;
@@ -106,9 +106,11 @@ inline SliverOut sliver_core(const SliverIn& in, double min_area) {
   // P_j's adjacent edges B2 → B3 (end 1) and B0 → B1 (end 2), rotated; their lines as s(y).
   const V d1s = cr * in.dj1s - sr * in.dj1y, d1y = sr * in.dj1s + cr * in.dj1y;
   const V d2s = cr * in.dj2s - sr * in.dj2y, d2y = sr * in.dj2s + cr * in.dj2y;
-  const V kj1 = d1s / d1y, kj2 = d2s / d2y;
+  // One division for the three slopes (the divider is the kernel's slowest unit).
+  const V d12 = d1y * d2y, r3 = splat(1.0) / (d12 * fs);
+  const V kj1 = d1s * (d2y * fs) * r3, kj2 = d2s * (d1y * fs) * r3;
   // L_j: y_j(s) = y2 + (s − s2) t; the strip's thickness at s = 0 and s = w.
-  const V t = fy / fs;
+  const V t = fy * d12 * r3;
   const V h0 = y2 - s2 * t, hw = y2 + (in.w - s2) * t;
   // The core: where h > 0 within [0, w]; sa, sb its ends, ha, hb ≥ 0 the thickness there.
   const M p0 = lt(zero, h0), pw = lt(zero, hw);
@@ -134,20 +136,22 @@ inline SliverOut sliver_core(const SliverIn& in, double min_area) {
   Ms = Ms + half * iD2 + in.w * iD;
   My = My + iyD;
   const M pos = lt(zero, A);
-  const V iA = splat(1.0) / sel(pos, A, splat(1.0));
-  const V sc = Ms * iA, yc = My * iA;
   SliverOut o;
   o.area = sel(pos, A, zero);
-  o.cx = in.a1x + sc * ex + yc * mx;
-  o.cy = in.a1y + sc * ey + yc * my;
   // The normal: perpendicular to the chord between the two ends' crossings (where an end has no
   // strip, the sliver's apex on P_i's edge, s = sx), pointing to P_j.
   const V c1s = sel(p0, x1d, sx), c1y = sel(p0, x1y, zero);
   const V c2s = sel(pw, in.w + x2d, sx), c2y = sel(pw, x2y, zero);
   const V chs = c2s - c1s, chy = c2y - c1y;
   const V clen = vsqrt(chs * chs + chy * chy);
-  const V iclen = splat(1.0) / sel(lt(zero, clen), clen, splat(1.0));
+  // 1/A and 1/|chord| from one division.
+  const V Au = sel(pos, A, splat(1.0)), cu = sel(lt(zero, clen), clen, splat(1.0));
+  const V r2 = splat(1.0) / (Au * cu);
+  const V iA = cu * r2, iclen = Au * r2;
+  const V sc = Ms * iA, yc = My * iA;
   const V ns = chy * iclen, ny_ = (zero - chs) * iclen;
+  o.cx = in.a1x + sc * ex + yc * mx;
+  o.cy = in.a1y + sc * ey + yc * my;
   o.nx = ns * ex + ny_ * mx;
   o.ny = ns * ey + ny_ * my;
   // Fallbacks, each written so that NaN falls back: the rotation bound, the ends of the sliver
@@ -158,7 +162,9 @@ inline SliverOut sliver_core(const SliverIn& in, double min_area) {
   const M ends_ok = both(le(sel(p0, ext1, zero), quarter), le(sel(pw, ext2, zero), quarter));
   const M thin = both(le(ha, in.h_max), le(hb, in.h_max));
   const M some = either(p0, pw);
-  const M ok = both(le(vabs(in.dphi), in.kappa), either(but_not(eq(zero, zero), some), both(ends_ok, thin)));
+  // (Non-finite slopes, a cut line or P_j's edge parallel to the strip: the comparison fails.)
+  const M finite = le(vabs(t) + vabs(kj1) + vabs(kj2), splat(1e300));
+  const M ok = both(both(le(vabs(in.dphi), in.kappa), finite), either(but_not(eq(zero, zero), some), both(ends_ok, thin)));
   o.fallback = but_not(eq(zero, zero), ok);
   o.contact = both(ok, both(some, le(splat(min_area), o.area)));
   return o;
@@ -173,15 +179,18 @@ struct SliverForce {
   V fjx, fjy, tau_i, tau_j, p_el, p_dis;
 };
 template <bool Damping, bool Friction>
-inline SliverForce sliver_force(const SliverOut& o, const SliverBodies& b, const ContactParams& p) {
+[[gnu::always_inline]] inline SliverForce sliver_force(const SliverOut& o, const SliverBodies& b, const ContactParams& p) {
   const V zero = splat(0.0);
   const V aix = o.cx - b.rix, aiy = o.cy - b.riy, ajx = o.cx - b.rjx, ajy = o.cy - b.rjy;
   const V ri = vsqrt(aix * aix + aiy * aiy), rj = vsqrt(ajx * ajx + ajy * ajy);
   const V rs = ri + rj;
-  const M rs_pos = lt(zero, rs);
-  const V lc_raw = sel(rs_pos, splat(4.0) * ri * rj / sel(rs_pos, rs, splat(1.0)), zero);
-  const V lc = sel(lt(lc_raw, splat(p.min_length)), splat(p.min_length), lc_raw);
-  const V fn_el = splat(p.stiffness) * o.area / lc;
+  // 1/l_c = min((r_i + r_j)/(4 r_i r_j), 1/min_length): l_c = max(4 r_i r_j/(r_i + r_j), min_length)
+  // with one division (r_i r_j = 0 gives l_c = min_length).
+  const V rr = splat(4.0) * ri * rj;
+  const M rr_pos = lt(zero, rr);
+  const V inv_raw = sel(rr_pos, rs / sel(rr_pos, rr, splat(1.0)), splat(1e300));
+  const V inv_lc = vmin(inv_raw, splat(1.0 / p.min_length));
+  const V fn_el = splat(p.stiffness) * o.area * inv_lc;
   V fn = fn_el, ft = zero;
   const V vix = b.vix + b.wi * (zero - aiy), viy = b.viy + b.wi * aix;
   const V vjx = b.vjx + b.wj * (zero - ajy), vjy = b.vjy + b.wj * ajx;

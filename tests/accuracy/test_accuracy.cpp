@@ -182,7 +182,7 @@ TEST(AccuracyPlan, FamiliesAndReferences) {
   const scene::SceneDef base = scene::parse_scene("", "base", base_overrides());
   const Plan p = make_plan(Preset::full, base);
   EXPECT_EQ(p.seeds, (std::vector<std::int64_t>{1, 2, 3, 4}));
-  ASSERT_EQ(p.families.size(), 4u);
+  ASSERT_EQ(p.families.size(), 5u);
   EXPECT_EQ(p.settings[0].name, "base");
   EXPECT_TRUE(p.settings[0].overrides.empty());
   std::set<std::string> names;
@@ -211,6 +211,13 @@ TEST(AccuracyPlan, FamiliesAndReferences) {
   EXPECT_EQ(p.families[3].knob, "effects");
   EXPECT_EQ(ref_name(3), "base");
   EXPECT_EQ(p.families[3].members.size(), 5u);
+  // The bonded-overlap family: exact (the base, the reference) against shared_edge.
+  EXPECT_EQ(p.families[4].knob, "bonded_overlap");
+  EXPECT_EQ(ref_name(4), "base");
+  ASSERT_EQ(p.families[4].members.size(), 2u);
+  EXPECT_EQ(scene::parse_scene(scene::to_toml(base), "base.toml", run_overrides(p.settings[p.families[4].members[1]], 2, 1))
+                .contact.bonded_overlap,
+            "shared_edge");
 
   // The slow run gets a proportionally later t_max and its peak time is compared at the base speed.
   const auto slow_it = std::find_if(p.settings.begin(), p.settings.end(), [](const auto& st) { return st.name == "v0_0.001"; });
@@ -283,7 +290,7 @@ TEST(AccuracyStudy, ErrorsScatterRecommendationAndEffects) {
                                 {{"verlet_dt0.25", 40.0}, {"base", 20.0}, {"verlet_dt0.9", 11.0},
                                  {"v0_0.01", 6.0}, {"cells_8", 5.0}, {"no_friction", 15.0}});
   const StudyResult r = analyse(s.plan, s.runs);
-  ASSERT_EQ(r.families.size(), 4u);
+  ASSERT_EQ(r.families.size(), 5u);
   EXPECT_TRUE(r.failed_runs.empty());
 
   const auto& ts = r.families[0];
@@ -373,7 +380,7 @@ TEST(AccuracyStudy, ErrorsScatterRecommendationAndEffects) {
   }
   EXPECT_EQ(rows, members * kObservables);
   const auto j = to_json(s.plan, r, s.runs);
-  EXPECT_EQ(j["families"].size(), 4u);
+  EXPECT_EQ(j["families"].size(), 5u);
   EXPECT_EQ(j["recommendation"]["droppable_effects"].size(), 2u);
   EXPECT_NE(to_markdown(s.plan, r).find("effects that can be left out: friction, beam_damping"), std::string::npos);
 }
