@@ -90,34 +90,42 @@ Sliver shared_edge_overlap(const Vec2& A1, const Vec2& A2, const Vec2& B1, const
 }
 
 void SliverBatch::clear() {
-  for (auto* v : {&slot, &i3, &j3, &va1, &va2, &vb1, &vb2}) v->clear();
-  for (auto* v : {&damp, &w, &inv_w, &ki1, &ki2, &dj1s, &dj1y, &dj2s, &dj2y, &f0s, &f0y, &inv_f0sq, &h_max, &kappa})
-    v->clear();
+  for (auto& v : u_) v.clear();
+  for (auto& v : d_) v.clear();
+  n_ = 0;
 }
 
 void SliverBatch::add(std::uint32_t s, std::uint32_t gi, std::uint32_t gj, const std::uint32_t v[4], double d,
                       const SharedEdgeRest& r) {
-  slot.push_back(s);
-  i3.push_back(3 * gi);
-  j3.push_back(3 * gj);
-  va1.push_back(2 * v[0]);
-  va2.push_back(2 * v[1]);
-  vb1.push_back(2 * v[2]);
-  vb2.push_back(2 * v[3]);
-  damp.push_back(d);
-  w.push_back(r.w);
-  inv_w.push_back(r.inv_w);
-  ki1.push_back(r.ki1);
-  ki2.push_back(r.ki2);
-  dj1s.push_back(r.dj1s);
-  dj1y.push_back(r.dj1y);
-  dj2s.push_back(r.dj2s);
-  dj2y.push_back(r.dj2y);
-  f0s.push_back(r.f0s);
-  f0y.push_back(r.f0y);
-  inv_f0sq.push_back(r.inv_f0sq);
-  h_max.push_back(r.h_max);
-  kappa.push_back(r.kappa);
+  const std::uint32_t us[kU] = {s, 3 * gi, 3 * gj, 2 * v[0], 2 * v[1], 2 * v[2], 2 * v[3]};
+  const double ds[kD] = {d, r.w, r.inv_w, r.ki1, r.ki2, r.dj1s, r.dj1y, r.dj2s, r.dj2y, r.f0s, r.f0y, r.inv_f0sq, r.h_max, r.kappa};
+  for (std::size_t k = 0; k < kU; ++k) u_[k].push_back(us[k]);
+  for (std::size_t k = 0; k < kD; ++k) d_[k].push_back(ds[k]);
+  ++n_;
+}
+
+void SliverBatch::pack() {
+  // Stride ≡ 64 bytes (mod 4 KiB), and room for a whole vector past the end of each array.
+  auto stride = [](std::size_t n, std::size_t per_line, std::size_t per_page) {
+    std::size_t s = (n + 2 * per_line + per_page - 1) / per_page * per_page + per_line;
+    return s;
+  };
+  const std::size_t su = stride(n_, 16, 1024), sd = stride(n_, 8, 512);
+  ubuf_.assign(su * kU + 16, 0);
+  dbuf_.assign(sd * kD + 8, 0.0);
+  const std::uint32_t* ub[kU];
+  const double* db[kD];
+  for (std::size_t k = 0; k < kU; ++k) {
+    std::copy(u_[k].begin(), u_[k].end(), ubuf_.begin() + static_cast<std::ptrdiff_t>(k * su));
+    ub[k] = ubuf_.data() + k * su;
+  }
+  for (std::size_t k = 0; k < kD; ++k) {
+    std::copy(d_[k].begin(), d_[k].end(), dbuf_.begin() + static_cast<std::ptrdiff_t>(k * sd));
+    db[k] = dbuf_.data() + k * sd;
+  }
+  slot = ub[0]; i3 = ub[1]; j3 = ub[2]; va1 = ub[3]; va2 = ub[4]; vb1 = ub[5]; vb2 = ub[6];
+  damp = db[0]; w = db[1]; inv_w = db[2]; ki1 = db[3]; ki2 = db[4]; dj1s = db[5]; dj1y = db[6]; dj2s = db[7];
+  dj2y = db[8]; f0s = db[9]; f0y = db[10]; inv_f0sq = db[11]; h_max = db[12]; kappa = db[13];
 }
 
 template <bool Damping, bool Friction>

@@ -71,14 +71,33 @@ Sliver shared_edge_overlap(const Vec2& A1, const Vec2& A2, const Vec2& B1, const
 /// grains' offsets 3 i, 3 j in the pose and velocity arrays, the offsets 2 v of A1, A2 (P_i) and
 /// B1, B2 (P_j) in the world vertex array (x, y per vertex), the damping scale and the rest
 /// constants (SharedEdgeRest). (Offsets, not indices: the gathers need no multiplication.)
+///
+/// The arrays live in two buffers (pack()), each array starting 64 bytes further into a 4 KiB page
+/// than the one before: the kernel streams all 21 at once, and arrays of their own allocation
+/// start at the same page offset (malloc maps large blocks page-aligned), so that their lines
+/// compete for the same sets of the L1 cache; measured, the batch's rate then varied by 2× from
+/// run to run.
 struct SliverBatch {
-  std::vector<std::uint32_t> slot, i3, j3, va1, va2, vb1, vb2;
-  std::vector<double> damp, w, inv_w, ki1, ki2, dj1s, dj1y, dj2s, dj2y, f0s, f0y, inv_f0sq, h_max, kappa;
+  static constexpr std::size_t kU = 7, kD = 14;  // arrays of indices, of doubles
+  // Indices: slot, i3, j3, va1, va2, vb1, vb2. Doubles: damp, w, inv_w, ki1, ki2, dj1s, dj1y, dj2s,
+  // dj2y, f0s, f0y, inv_f0sq, h_max, kappa.
+  const std::uint32_t *slot = nullptr, *i3 = nullptr, *j3 = nullptr, *va1 = nullptr, *va2 = nullptr,
+                      *vb1 = nullptr, *vb2 = nullptr;
+  const double *damp = nullptr, *w = nullptr, *inv_w = nullptr, *ki1 = nullptr, *ki2 = nullptr, *dj1s = nullptr,
+               *dj1y = nullptr, *dj2s = nullptr, *dj2y = nullptr, *f0s = nullptr, *f0y = nullptr, *inv_f0sq = nullptr,
+               *h_max = nullptr, *kappa = nullptr;
   void clear();
   /// Pair `slot` of grains i, j, vertex indices v = (A1, A2, B1, B2).
   void add(std::uint32_t slot, std::uint32_t i, std::uint32_t j, const std::uint32_t v[4], double damp,
            const SharedEdgeRest& r);
-  [[nodiscard]] std::size_t size() const { return slot.size(); }
+  /// After the last add: lays the arrays out and sets the pointers above.
+  void pack();
+  [[nodiscard]] std::size_t size() const { return n_; }
+
+ private:
+  std::size_t n_ = 0;
+  std::vector<std::uint32_t> u_[kU], ubuf_;
+  std::vector<double> d_[kD], dbuf_;
 };
 
 /// Status of an entry after a batch: no contact, contact (push written), or a fallback (push

@@ -14,32 +14,32 @@ template <bool Damping, bool Friction>
 [[gnu::always_inline]] inline void batch_group(const SliverBatch& B, std::size_t e, const ContactParams& p,
                                                double min_area, const SliverRun& run, Push* push,
                                                std::uint8_t* status, BatchSums& sums) {
-  const std::uint32_t* I = B.i3.data() + e;
-  const std::uint32_t* J = B.j3.data() + e;
+  const std::uint32_t* I = B.i3 + e;
+  const std::uint32_t* J = B.j3 + e;
   const double* verts = run.verts;
   SliverIn in;
-  in.a1x = gather(verts + 0, B.va1.data() + e);
-  in.a1y = gather(verts + 1, B.va1.data() + e);
-  in.a2x = gather(verts + 0, B.va2.data() + e);
-  in.a2y = gather(verts + 1, B.va2.data() + e);
-  in.b1x = gather(verts + 0, B.vb1.data() + e);
-  in.b1y = gather(verts + 1, B.vb1.data() + e);
-  in.b2x = gather(verts + 0, B.vb2.data() + e);
-  in.b2y = gather(verts + 1, B.vb2.data() + e);
+  in.a1x = gather(verts + 0, B.va1 + e);
+  in.a1y = gather(verts + 1, B.va1 + e);
+  in.a2x = gather(verts + 0, B.va2 + e);
+  in.a2y = gather(verts + 1, B.va2 + e);
+  in.b1x = gather(verts + 0, B.vb1 + e);
+  in.b1y = gather(verts + 1, B.vb1 + e);
+  in.b2x = gather(verts + 0, B.vb2 + e);
+  in.b2y = gather(verts + 1, B.vb2 + e);
   in.dphi = gather(run.pos + 2, I) - gather(run.pos + 2, J);
-  in.w = loadu(B.w.data() + e);
-  in.inv_w = loadu(B.inv_w.data() + e);
-  in.ki1 = loadu(B.ki1.data() + e);
-  in.ki2 = loadu(B.ki2.data() + e);
-  in.dj1s = loadu(B.dj1s.data() + e);
-  in.dj1y = loadu(B.dj1y.data() + e);
-  in.dj2s = loadu(B.dj2s.data() + e);
-  in.dj2y = loadu(B.dj2y.data() + e);
-  in.f0s = loadu(B.f0s.data() + e);
-  in.f0y = loadu(B.f0y.data() + e);
-  in.inv_f0sq = loadu(B.inv_f0sq.data() + e);
-  in.h_max = loadu(B.h_max.data() + e);
-  in.kappa = loadu(B.kappa.data() + e);
+  in.w = loadu(B.w + e);
+  in.inv_w = loadu(B.inv_w + e);
+  in.ki1 = loadu(B.ki1 + e);
+  in.ki2 = loadu(B.ki2 + e);
+  in.dj1s = loadu(B.dj1s + e);
+  in.dj1y = loadu(B.dj1y + e);
+  in.dj2s = loadu(B.dj2s + e);
+  in.dj2y = loadu(B.dj2y + e);
+  in.f0s = loadu(B.f0s + e);
+  in.f0y = loadu(B.f0y + e);
+  in.inv_f0sq = loadu(B.inv_f0sq + e);
+  in.h_max = loadu(B.h_max + e);
+  in.kappa = loadu(B.kappa + e);
   const SliverOut o = sliver_core(in, min_area);
   SliverBodies bodies;
   bodies.rix = gather(run.pos + 0, I);
@@ -52,7 +52,7 @@ template <bool Damping, bool Friction>
   bodies.vjx = gather(run.vel + 0, J);
   bodies.vjy = gather(run.vel + 1, J);
   bodies.wj = gather(run.vel + 2, J);
-  bodies.damp = loadu(B.damp.data() + e);
+  bodies.damp = loadu(B.damp + e);
   const SliverForce f = sliver_force<Damping, Friction>(o, bodies, p);
   alignas(64) double fx[kLanes], fy[kLanes], ti[kLanes], tj[kLanes], pel[kLanes], pdis[kLanes], area[kLanes], st[kLanes];
   store_lanes(fx, f.fjx);
@@ -65,7 +65,7 @@ template <bool Damping, bool Friction>
   store_lanes(st, sel(o.fallback, sel(o.rot, splat(double{kSliverRotation}), splat(double{kSliverFallback})),
                       sel(o.contact, splat(double{kSliverContact}), splat(double{kSliverNone}))));
   // In entry order, whatever the width: the same sums.
-  const std::uint32_t* slot = B.slot.data() + e;
+  const std::uint32_t* slot = B.slot + e;
   for (std::size_t l = 0; l < kLanes; ++l) {
     push[slot[l]] = Push{fx[l], fy[l], {ti[l], tj[l]}};
     sums.pe += pel[l];

@@ -389,6 +389,7 @@ void World::layout_pairs() {
     const std::uint32_t v[4] = {fi + p.chain.a[1], fi + p.chain.a[2], fj + p.chain.b[1], fj + p.chain.b[2]};
     sliver_batch_.add(slot, p.i, p.j, v, p.damp_scale, *rest);
   }
+  sliver_batch_.pack();
   sliver_status_.assign(sliver_batch_.size(), 0);
 }
 

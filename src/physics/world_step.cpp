@@ -379,9 +379,10 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
   if (shared_edge_) {
     // contact.bonded_overlap = "shared_edge": the bonded pairs of this range by the closed form
     // (entries sorted by slot), those it hands back and all other pairs by the exact path.
-    const auto& slots = sliver_batch_.slot;
-    const std::size_t e0 = static_cast<std::size_t>(std::lower_bound(slots.begin(), slots.end(), s0) - slots.begin());
-    const std::size_t e1 = static_cast<std::size_t>(std::lower_bound(slots.begin(), slots.end(), s1) - slots.begin());
+    const std::uint32_t* slots = sliver_batch_.slot;
+    const std::uint32_t* slots_end = slots + sliver_batch_.size();
+    const std::size_t e0 = static_cast<std::size_t>(std::lower_bound(slots, slots_end, s0) - slots);
+    const std::size_t e1 = static_cast<std::size_t>(std::lower_bound(slots, slots_end, s1) - slots);
     SliverRun run{pos_.data(), vel_.data(), verts_.front().data(), pair_push_.push, sliver_status_.data()};
     if (avx512_)
       sliver_batch_avx512<Damping, Friction>(sliver_batch_, e0, e1, grain_contact_, min_area_, run);
