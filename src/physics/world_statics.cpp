@@ -236,17 +236,30 @@ void World::assemble_tangent() {
     add_block(dof, 6, k);
   }
   // Grain–grain overlap contacts of the neighbour list (the general clipper: the same overlap
-  // as the certified path to round-off).
+  // as the certified path to round-off), or, for the bonded pairs of contact.bonded_overlap =
+  // "shared_edge", the model the forces use (its fallbacks the clipper, as in the step).
   std::vector<Vec2> Pi, Pj;
   for (const Pair& pr : pairs_) {
     const std::uint32_t i = pr.i, j = pr.j;
     double q[6] = {pos_[3 * i], pos_[3 * i + 1], pos_[3 * i + 2], pos_[3 * j], pos_[3 * j + 1], pos_[3 * j + 2]};
     bool touched = false;
+    const SharedEdgeRest* sliver = nullptr;
+    if (shared_edge_ && pr.cert.i0 >= 0 && def_.effects.beams)
+      for (const auto& [nb, b] : adj_[i])
+        if (nb == j && !broken_[b] && shared_rest_[b].valid()) sliver = &shared_rest_[b];
     auto force = [&](const double* x, double* out) {
       pose_vertices(i, x, Pi);
       pose_vertices(j, x + 3, Pj);
       const Vec2 Ri{x[0], x[1]}, Rj{x[3], x[4]};
-      const geometry::Overlap o = geometry::overlap_from_edge(Pi, Pj, Ri, Rj, min_area_, pr.first_edge());
+      geometry::Overlap o;
+      bool exact = true;
+      if (sliver != nullptr) {
+        const Sliver sl = shared_edge_overlap(Pi[pr.chain.a[1]], Pi[pr.chain.a[2]], Pj[pr.chain.b[1]], Pj[pr.chain.b[2]],
+                                              x[2] - x[5], *sliver, min_area_);
+        exact = sl.status == SliverStatus::fallback;
+        o = sl.overlap;
+      }
+      if (exact) o = geometry::overlap_from_edge(Pi, Pj, Ri, Rj, min_area_, pr.first_edge());
       std::fill(out, out + 6, 0.0);
       if (!o.valid) return;
       touched = true;
