@@ -12,6 +12,8 @@ namespace crackle::physics {
 
 namespace {
 
+// Eight lanes, one register per quantity.
+namespace one {
 using V = __m512d;
 using M = __mmask8;
 constexpr std::size_t kLanes = 8;
@@ -38,13 +40,54 @@ inline V gather(const double* base, const std::uint32_t* idx) {
 
 #include "physics/shared_edge_kernel.inc"
 #include "physics/shared_edge_batch.inc"
+}  // namespace one
+
+// Sixteen lanes, two registers per quantity: each operation on both halves, so that the
+// kernel's long chain of dependent divisions and square roots runs for two groups at once (one
+// group of eight is longer than the processor's reorder window: consecutive groups hardly
+// overlap). Lane by lane the same operations, so the same bits.
+namespace two {
+struct V {
+  __m512d a, b;
+};
+struct M {
+  __mmask8 a, b;
+};
+constexpr std::size_t kLanes = 16;
+inline V operator+(V x, V y) { return {x.a + y.a, x.b + y.b}; }
+inline V operator-(V x, V y) { return {x.a - y.a, x.b - y.b}; }
+inline V operator*(V x, V y) { return {x.a * y.a, x.b * y.b}; }
+inline V operator/(V x, V y) { return {x.a / y.a, x.b / y.b}; }
+inline V& operator+=(V& x, V y) { return x = x + y; }
+inline V loadu(const double* p) { return {one::loadu(p), one::loadu(p + 8)}; }
+inline void store_lanes(double* p, V v) {
+  one::store_lanes(p, v.a);
+  one::store_lanes(p + 8, v.b);
+}
+inline V splat(double x) { return {one::splat(x), one::splat(x)}; }
+inline M lt(V x, V y) { return {one::lt(x.a, y.a), one::lt(x.b, y.b)}; }
+inline M le(V x, V y) { return {one::le(x.a, y.a), one::le(x.b, y.b)}; }
+inline M eq(V x, V y) { return {one::eq(x.a, y.a), one::eq(x.b, y.b)}; }
+inline M both(M x, M y) { return {one::both(x.a, y.a), one::both(x.b, y.b)}; }
+inline M either(M x, M y) { return {one::either(x.a, y.a), one::either(x.b, y.b)}; }
+inline M but_not(M x, M y) { return {one::but_not(x.a, y.a), one::but_not(x.b, y.b)}; }
+inline V sel(M m, V x, V y) { return {one::sel(m.a, x.a, y.a), one::sel(m.b, x.b, y.b)}; }
+inline V keep(M m, V x) { return {one::keep(m.a, x.a), one::keep(m.b, x.b)}; }
+inline V vsqrt(V x) { return {one::vsqrt(x.a), one::vsqrt(x.b)}; }
+inline V vabs(V x) { return {one::vabs(x.a), one::vabs(x.b)}; }
+inline V gather(const double* base, const std::uint32_t* idx) { return {one::gather(base, idx), one::gather(base, idx + 8)}; }
+
+#include "physics/shared_edge_kernel.inc"
+#include "physics/shared_edge_batch.inc"
+}  // namespace two
 
 }  // namespace
 
 template <bool Damping, bool Friction>
 void sliver_batch_avx512(const SliverBatch& b, std::size_t begin, std::size_t end, const ContactParams& p,
                        double min_area, SliverRun& run) {
-  const std::size_t e = run_batch<Damping, Friction>(b, begin, end, p, min_area, run);
+  std::size_t e = two::run_batch<Damping, Friction>(b, begin, end, p, min_area, run);
+  e = one::run_batch<Damping, Friction>(b, e, end, p, min_area, run);
   sliver_batch_scalar<Damping, Friction>(b, e, end, p, min_area, run);  // the tail: the same operations
 }
 
