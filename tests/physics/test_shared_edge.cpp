@@ -7,11 +7,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <random>
 #include <vector>
 
 #include "geometry/convex.hpp"
 #include "model/build.hpp"
+#include "physics/beam_batch.hpp"
 #include "physics/contact_law.hpp"
 #include "physics/shared_edge.hpp"
 #include "scene/scene.hpp"
@@ -289,4 +291,105 @@ TEST(SharedEdge, FallsBackExactlyAtItsBounds) {
               pairs.size());
   EXPECT_GT(ext_flips, static_cast<int>(pairs.size()));
   EXPECT_GT(thick_flips, static_cast<int>(pairs.size() / 4));
+}
+
+// The World's batch (physics/shared_edge_batch.inc) against the scalar function the tests above
+// check: on random motions of every certified pair, the scalar, AVX2 and AVX-512 forms give the
+// same bits (pushes, statuses, sums), and their pushes are contact_force's at shared_edge_overlap's
+// sliver to round-off (the two evaluate the same force law in a different order of operations).
+TEST(SharedEdge, TheBatchFormsAgreeBitForBitAndWithTheScalarModel) {
+  const auto sp = specimen();
+  const auto pairs = certified_pairs(sp);
+  const std::size_t ng = sp.grains.size();
+  std::mt19937_64 rng(99);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  // One random state of all grains: small rigid motions and velocities.
+  std::vector<double> pos(3 * ng), vel(3 * ng), verts;
+  for (std::size_t g = 0; g < ng; ++g) {
+    pos[3 * g] = sp.grains[g].centroid.x() + 3e-3 * u(rng);
+    pos[3 * g + 1] = sp.grains[g].centroid.y() + 3e-3 * u(rng);
+    pos[3 * g + 2] = 3e-3 * u(rng);
+    for (int k = 0; k < 3; ++k) vel[3 * g + static_cast<std::size_t>(k)] = 1e-2 * u(rng);
+  }
+  std::vector<std::uint32_t> first(ng);
+  for (std::size_t g = 0; g < ng; ++g) {
+    first[g] = static_cast<std::uint32_t>(verts.size() / 2);
+    const double c = std::cos(pos[3 * g + 2]), s = std::sin(pos[3 * g + 2]);
+    for (const Vec2& l : sp.local_vertices(g)) {
+      verts.push_back(pos[3 * g] + c * l.x() - s * l.y());
+      verts.push_back(pos[3 * g + 1] + s * l.x() + c * l.y());
+    }
+  }
+  const physics::ContactParams cp{1.0, 0.1, 0.1, 0.3, 0.5};
+  physics::SliverBatch batch;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const Pair& p = pairs[k];
+    const std::uint32_t v[4] = {first[p.b->i] + p.chain.a[1], first[p.b->i] + p.chain.a[2], first[p.b->j] + p.chain.b[1],
+                                first[p.b->j] + p.chain.b[2]};
+    batch.add(static_cast<std::uint32_t>(k), p.b->i, p.b->j, v, physics::damping_scale(sp.grains[p.b->i].mass, sp.grains[p.b->j].mass, cp),
+              p.rest);
+  }
+  batch.pack();
+  const std::size_t n = batch.size();
+  struct Out {
+    std::vector<physics::Push> push;
+    std::vector<std::uint8_t> status;
+    physics::SliverRun run;
+  };
+  auto run = [&](int form) {
+    Out o{std::vector<physics::Push>(n, physics::Push{7.0, 7.0, {7.0, 7.0}}), std::vector<std::uint8_t>(n, 9), {}};
+    o.run = physics::SliverRun{pos.data(), vel.data(), verts.data(), o.push.data(), o.status.data()};
+    // Two calls, as the World makes one per tile: the sums go on in entry order.
+    const std::size_t mid = n / 3;
+    for (const auto& [b, e] : {std::pair{std::size_t{0}, mid}, std::pair{mid, n}}) {
+      if (form == 0) physics::sliver_batch_scalar<true, true>(batch, b, e, cp, 1e-10, o.run);
+      if (form == 1) physics::sliver_batch_avx2<true, true>(batch, b, e, cp, 1e-10, o.run);
+      if (form == 2) physics::sliver_batch_avx512<true, true>(batch, b, e, cp, 1e-10, o.run);
+    }
+    return o;
+  };
+  const Out ref = run(0);
+  int contacts = 0, fallbacks = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const Pair& p = pairs[k];
+    const auto* V = reinterpret_cast<const Vec2*>(verts.data());
+    const physics::Sliver sl = physics::shared_edge_overlap(V[first[p.b->i] + p.chain.a[1]], V[first[p.b->i] + p.chain.a[2]],
+                                                            V[first[p.b->j] + p.chain.b[1]], V[first[p.b->j] + p.chain.b[2]],
+                                                            pos[3 * p.b->i + 2] - pos[3 * p.b->j + 2], p.rest, 1e-10);
+    const auto code = ref.status[k];
+    ASSERT_EQ(code == physics::kSliverContact, sl.status == physics::SliverStatus::contact) << k;
+    ASSERT_EQ(code >= physics::kSliverFallback, sl.status == physics::SliverStatus::fallback) << k;
+    if (code >= physics::kSliverFallback) ++fallbacks;
+    if (code != physics::kSliverContact) {
+      ASSERT_EQ(ref.push[k].fx, 0.0);
+      ASSERT_EQ(ref.push[k].m[1], 0.0);
+      continue;
+    }
+    ++contacts;
+    const std::uint32_t i = p.b->i, j = p.b->j;
+    const physics::ContactBody bi{{pos[3 * i], pos[3 * i + 1]}, {vel[3 * i], vel[3 * i + 1]}, vel[3 * i + 2], sp.grains[i].mass};
+    const physics::ContactBody bj{{pos[3 * j], pos[3 * j + 1]}, {vel[3 * j], vel[3 * j + 1]}, vel[3 * j + 2], sp.grains[j].mass};
+    const auto f = physics::contact_force<true, true>(sl.overlap, bi, bj, cp);
+    const double scale = 1e-12 * (f.f_j.norm() + 1e-300);
+    ASSERT_NEAR(ref.push[k].fx, f.f_j.x(), scale) << k;
+    ASSERT_NEAR(ref.push[k].fy, f.f_j.y(), scale) << k;
+    ASSERT_NEAR(ref.push[k].m[0], f.tau_i, 1e2 * scale) << k;
+    ASSERT_NEAR(ref.push[k].m[1], f.tau_j, 1e2 * scale) << k;
+  }
+  EXPECT_GT(contacts, static_cast<int>(n / 4));
+  EXPECT_EQ(ref.run.contacts, static_cast<std::uint64_t>(contacts));
+  std::printf("%zu pairs: %d in contact, %d fallbacks\n", n, contacts, fallbacks);
+  for (const int form : {1, 2}) {
+    if (form == 1 && !physics::have_avx2()) continue;
+    if (form == 2 && !physics::have_avx512()) continue;
+    const Out o = run(form);
+    for (std::size_t k = 0; k < n; ++k) {
+      ASSERT_EQ(o.status[k], ref.status[k]) << "form " << form << " entry " << k;
+      ASSERT_EQ(std::memcmp(&o.push[k], &ref.push[k], sizeof(physics::Push)), 0) << "form " << form << " entry " << k;
+    }
+    ASSERT_EQ(std::memcmp(&o.run.pe, &ref.run.pe, sizeof(double)), 0) << form;
+    ASSERT_EQ(std::memcmp(&o.run.pd, &ref.run.pd, sizeof(double)), 0) << form;
+    ASSERT_EQ(o.run.max_area, ref.run.max_area) << form;
+    ASSERT_EQ(o.run.contacts, ref.run.contacts) << form;
+  }
 }
