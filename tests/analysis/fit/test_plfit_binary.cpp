@@ -89,7 +89,10 @@ TEST_F(FitVsPlfit, EveryReferenceFile) {
     if (pf != path) fs::remove(pf);
     ++compared;
   }
-  EXPECT_GE(compared, 10);
+  // Nine of the twelve files are in the repository (tests/data/statistics_reference); fires.txt and
+  // the two other celegans degree files come from ../shared when a checkout has it (a fresh clone
+  // on a user's machine has not: 9 are compared there, 12 in the project's workspace).
+  EXPECT_GE(compared, 9);
 }
 
 /// Our power-law p-value (gof replicates) against plfit's exact bootstrap (plfit_reps replicates)
