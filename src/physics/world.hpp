@@ -361,6 +361,9 @@ class World {
   // (the bonded certified pairs whose constants are valid; laid out with the pairs, layout_pairs)
   bool shared_edge_ = false;
   std::vector<SharedEdgeRest> shared_rest_;  // per beam id
+  // The shared-edge constants of pair p's intact bond, or null: the pair takes the exact clipping
+  // (not certified, unbonded, the bond broken or beams off, or no valid constants).
+  const SharedEdgeRest* sliver_rest(const Pair& p) const;
   SliverBatch sliver_batch_;                 // the bonded pairs the model evaluates, by slot
   std::vector<std::uint32_t> others_;        // the other pairs' slots, ascending
   std::vector<std::uint8_t> sliver_status_;  // per batch entry, written by the batch

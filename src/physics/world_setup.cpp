@@ -367,6 +367,14 @@ void World::rebuild_beam_slots() {
   layout_sums();
 }
 
+const SharedEdgeRest* World::sliver_rest(const Pair& p) const {
+  const SharedEdgeRest* rest = nullptr;
+  if (p.cert.i0 >= 0 && def_.effects.beams)
+    for (const auto& [nb, b] : adj_[p.i])
+      if (nb == p.j && !broken_[b] && shared_rest_[b].valid()) rest = &shared_rest_[b];
+  return rest;
+}
+
 void World::layout_pairs() {
   pair_push_.layout(n_, pairs_.size(), [&](std::size_t s) { return std::pair{pairs_[s].i, pairs_[s].j}; });
   // The shared-edge model's constants for the bonded certified pairs; every other pair (unbonded,
@@ -376,10 +384,7 @@ void World::layout_pairs() {
   if (!shared_edge_) return;
   for (std::size_t s = 0; s < pairs_.size(); ++s) {
     const Pair& p = pairs_[s];
-    const SharedEdgeRest* rest = nullptr;
-    if (p.cert.i0 >= 0 && def_.effects.beams)
-      for (const auto& [nb, b] : adj_[p.i])
-        if (nb == p.j && !broken_[b] && shared_rest_[b].valid()) rest = &shared_rest_[b];
+    const SharedEdgeRest* rest = sliver_rest(p);
     const auto slot = static_cast<std::uint32_t>(s);
     if (rest == nullptr) {
       others_.push_back(slot);

@@ -243,10 +243,7 @@ void World::assemble_tangent() {
     const std::uint32_t i = pr.i, j = pr.j;
     double q[6] = {pos_[3 * i], pos_[3 * i + 1], pos_[3 * i + 2], pos_[3 * j], pos_[3 * j + 1], pos_[3 * j + 2]};
     bool touched = false;
-    const SharedEdgeRest* sliver = nullptr;
-    if (shared_edge_ && pr.cert.i0 >= 0 && def_.effects.beams)
-      for (const auto& [nb, b] : adj_[i])
-        if (nb == j && !broken_[b] && shared_rest_[b].valid()) sliver = &shared_rest_[b];
+    const SharedEdgeRest* sliver = shared_edge_ ? sliver_rest(pr) : nullptr;
     auto force = [&](const double* x, double* out) {
       pose_vertices(i, x, Pi);
       pose_vertices(j, x + 3, Pj);
