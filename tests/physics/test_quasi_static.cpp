@@ -411,6 +411,17 @@ LoggedRun logged_qs_run(const std::string& end_deflection, std::uint64_t fail_re
   r.plate_work = w.energy().plate_work;
   return r;
 }
+/// The force peak the analysis finds in a logged run (window 1; #32's drop 0.5, #33's fraction 0.2).
+analysis::ForcePeak peak_of(const LoggedRun& r) {
+  return analysis::run_force_peak(r.equilibria, r.events, r.n_beams, 1, 0.5, 0.2);
+}
+/// The first n breaks of a and b are the same beams at the same times, bit for bit.
+void expect_same_breaks(const LoggedRun& a, const LoggedRun& b, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) {
+    EXPECT_EQ(a.events[i].beam, b.events[i].beam) << "break " << i;
+    EXPECT_EQ(a.events[i].t, b.events[i].t) << "break " << i;
+  }
+}
 }  // namespace
 
 // The jam stop (docs/model.md #34). The small bar at m = 2 (seed 3) in the bending limit breaks
@@ -424,7 +435,7 @@ TEST(QuasiStatic, EndDeflectionStopsAJammedRunPastThePeakAsTheAnalysisSeesIt) {
   const LoggedRun full = logged_qs_run("0");
   ASSERT_FALSE(full.unstable) << full.reason;
   ASSERT_EQ(full.reason, "all weak-line beams broken");
-  const auto pk = analysis::run_force_peak(full.equilibria, full.events, full.n_beams, 1, 0.5, 0.2);
+  const auto pk = peak_of(full);
   ASSERT_GT(pk.deflection, 0.0);
   const double last = full.break_deflection.back();
   ASSERT_GT(last, 1.2 * pk.deflection) << "the small bar breaks no beam well past its peak: pick another seed";
@@ -438,11 +449,8 @@ TEST(QuasiStatic, EndDeflectionStopsAJammedRunPastThePeakAsTheAnalysisSeesIt) {
   while (below < full.events.size() && full.break_deflection[below] <= R * pk.deflection) ++below;
   ASSERT_LT(below, full.events.size());
   ASSERT_EQ(cut.events.size(), below);
-  for (std::size_t i = 0; i < below; ++i) {
-    EXPECT_EQ(cut.events[i].beam, full.events[i].beam);
-    EXPECT_EQ(cut.events[i].t, full.events[i].t);
-  }
-  const auto pk_cut = analysis::run_force_peak(cut.equilibria, cut.events, cut.n_beams, 1, 0.5, 0.2);
+  expect_same_breaks(cut, full, below);
+  const auto pk_cut = peak_of(cut);
   EXPECT_EQ(pk_cut.deflection, pk.deflection);
   EXPECT_LT(cut.clock_error, 1e-9);
   EXPECT_LT(std::abs(cut.residual), 2e-3 * cut.plate_work);
@@ -456,7 +464,7 @@ TEST(QuasiStatic, EndDeflectionStopsAJammedRunPastThePeakAsTheAnalysisSeesIt) {
 TEST(QuasiStatic, ASolverFailurePastThePeakEndsTheRunAsFailedAndBeforeItAsAnError) {
   const LoggedRun full = logged_qs_run("0");
   ASSERT_FALSE(full.unstable) << full.reason;
-  const auto pk = analysis::run_force_peak(full.equilibria, full.events, full.n_beams, 1, 0.5, 0.2);
+  const auto pk = peak_of(full);
   ASSERT_GT(pk.deflection, 0.0);
   ASSERT_GE(full.relax_events.size(), 3u);
   // The first relaxation at or past the peak's break point with more than end_intact = 1 beam
@@ -475,11 +483,8 @@ TEST(QuasiStatic, ASolverFailurePastThePeakEndsTheRunAsFailedAndBeforeItAsAnErro
   EXPECT_NE(past.reason.find("quasi_static.end_past_peak"), std::string::npos) << past.reason;
   const std::size_t kept = full.relax_events[late - 1];
   ASSERT_GE(past.events.size(), kept);
-  for (std::size_t i = 0; i < kept; ++i) {
-    EXPECT_EQ(past.events[i].beam, full.events[i].beam);
-    EXPECT_EQ(past.events[i].t, full.events[i].t);
-  }
-  const auto pk_past = analysis::run_force_peak(past.equilibria, past.events, past.n_beams, 1, 0.5, 0.2);
+  expect_same_breaks(past, full, kept);
+  const auto pk_past = peak_of(past);
   EXPECT_EQ(pk_past.deflection, pk.deflection);
   EXPECT_EQ(pk_past.force, pk.force);
 
@@ -488,7 +493,7 @@ TEST(QuasiStatic, ASolverFailurePastThePeakEndsTheRunAsFailedAndBeforeItAsAnErro
   const LoggedRun now = logged_qs_run("0", late, {"quasi_static.relax_resumes=0"});
   EXPECT_FALSE(now.unstable) << now.reason;
   EXPECT_NE(now.reason.find("quasi_static.end_past_peak"), std::string::npos) << now.reason;
-  const auto pk_now = analysis::run_force_peak(now.equilibria, now.events, now.n_beams, 1, 0.5, 0.2);
+  const auto pk_now = peak_of(now);
   EXPECT_EQ(pk_now.deflection, pk.deflection);
 
   const LoggedRun off = logged_qs_run("0", late, {"quasi_static.end_past_peak=false"});

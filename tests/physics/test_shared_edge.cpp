@@ -16,37 +16,16 @@
 #include "physics/beam_batch.hpp"
 #include "physics/contact_law.hpp"
 #include "physics/shared_edge.hpp"
+#include "physics/test_support.hpp"
 #include "scene/scene.hpp"
 
 using namespace crackle;
 using geometry::Vec2;
+using testing_support::certificate;
+using testing_support::moved;
 
 namespace {
 
-std::int32_t vertex_at(const std::vector<Vec2>& P, const Vec2& x) {
-  for (std::size_t k = 0; k < P.size(); ++k)
-    if ((P[k] - x).norm() < 1e-9) return static_cast<std::int32_t>(k);
-  return -1;
-}
-
-geometry::SharedEdgeCert certificate(const model::Specimen& sp, const model::Beam& b) {
-  const auto Pi0 = sp.initial_polygon(b.i), Pj0 = sp.initial_polygon(b.j);
-  const std::int32_t ia = vertex_at(Pi0, b.edge_a), ib = vertex_at(Pi0, b.edge_b);
-  const std::int32_t ja = vertex_at(Pj0, b.edge_a), jb = vertex_at(Pj0, b.edge_b);
-  if (ia < 0 || ib < 0 || ja < 0 || jb < 0) return {};
-  const auto ni = static_cast<std::int32_t>(Pi0.size()), nj = static_cast<std::int32_t>(Pj0.size());
-  const std::int32_t i0 = (ia + 1) % ni == ib ? ia : ib, j0 = (ja + 1) % nj == jb ? ja : jb;
-  return geometry::shared_edge_certificate(Pi0, Pj0, i0, j0);
-}
-
-/// Rigid motion of a cell about its rest centroid.
-std::vector<Vec2> moved(const model::Specimen& sp, std::size_t g, const Vec2& d, double phi) {
-  const double c = std::cos(phi), s = std::sin(phi);
-  std::vector<Vec2> p;
-  for (const Vec2& l : sp.local_vertices(g))
-    p.push_back(sp.grains[g].centroid + d + Vec2(c * l.x() - s * l.y(), s * l.x() + c * l.y()));
-  return p;
-}
 
 struct Pair {
   const model::Beam* b;

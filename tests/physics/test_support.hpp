@@ -1,11 +1,14 @@
 // Shared by the world tests: a row of n squares joined by beams (an exactly solvable specimen),
-// and a hash of exact bit patterns.
+// a hash of exact bit patterns, and for the bonded-overlap tests a cell moved rigidly and the
+// shared-edge certificate of a beam's two cells.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <vector>
 
+#include "geometry/convex.hpp"
 #include "model/specimen.hpp"
 
 namespace crackle::testing_support {
@@ -60,5 +63,32 @@ struct Fnv {
     for (unsigned char c : b) h = (h ^ c) * 1099511628211ULL;
   }
 };
+
+/// Cell g moved rigidly: rotated by phi about its rest centroid and shifted by d.
+inline std::vector<Vec2> moved(const model::Specimen& sp, std::size_t g, const Vec2& d, double phi) {
+  const double c = std::cos(phi), s = std::sin(phi);
+  std::vector<Vec2> p;
+  for (const Vec2& l : sp.local_vertices(g))
+    p.push_back(sp.grains[g].centroid + d + Vec2(c * l.x() - s * l.y(), s * l.x() + c * l.y()));
+  return p;
+}
+
+/// Index of the vertex of P at x (rest positions), or -1.
+inline std::int32_t vertex_at(const std::vector<Vec2>& P, const Vec2& x) {
+  for (std::size_t k = 0; k < P.size(); ++k)
+    if ((P[k] - x).norm() < 1e-9) return static_cast<std::int32_t>(k);
+  return -1;
+}
+
+/// The certificate of beam b's two cells from their rest shapes (i0 < 0: none).
+inline geometry::SharedEdgeCert certificate(const model::Specimen& sp, const model::Beam& b) {
+  const auto Pi0 = sp.initial_polygon(b.i), Pj0 = sp.initial_polygon(b.j);
+  const std::int32_t ia = vertex_at(Pi0, b.edge_a), ib = vertex_at(Pi0, b.edge_b);
+  const std::int32_t ja = vertex_at(Pj0, b.edge_a), jb = vertex_at(Pj0, b.edge_b);
+  if (ia < 0 || ib < 0 || ja < 0 || jb < 0) return {};
+  const auto ni = static_cast<std::int32_t>(Pi0.size()), nj = static_cast<std::int32_t>(Pj0.size());
+  const std::int32_t i0 = (ia + 1) % ni == ib ? ia : ib, j0 = (ja + 1) % nj == jb ? ja : jb;
+  return geometry::shared_edge_certificate(Pi0, Pj0, i0, j0);
+}
 
 }  // namespace crackle::testing_support
