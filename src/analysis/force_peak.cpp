@@ -73,12 +73,8 @@ ForcePeak force_peak(const std::vector<model::ForceSample>& samples, std::size_t
   return p;
 }
 
-std::optional<LargeAvalanche> first_large_avalanche(const std::vector<model::ForceSample>& samples,
-                                                    const std::vector<model::BreakEvent>& events,
-                                                    std::size_t n_beams, double fraction) {
-  if (!(fraction >= 0.0 && fraction <= 1.0)) throw std::invalid_argument("first_large_avalanche: fraction must lie in [0, 1]");
-  if (n_beams == 0) throw std::invalid_argument("first_large_avalanche: n_beams must be > 0");
-  if (fraction == 0.0) return std::nullopt;
+std::vector<Avalanche> quasi_static_avalanches(const std::vector<model::ForceSample>& samples,
+                                               const std::vector<model::BreakEvent>& events) {
   // The break points: equilibria at a deflection beyond the previous equilibrium's.
   std::vector<double> starts;
   double last_d = -std::numeric_limits<double>::infinity();
@@ -87,8 +83,7 @@ std::optional<LargeAvalanche> first_large_avalanche(const std::vector<model::For
     if (s.deflection > last_d) starts.push_back(s.t);
     last_d = std::max(last_d, s.deflection);
   }
-  if (starts.empty()) return std::nullopt;
-  const double need = fraction * static_cast<double>(n_beams);
+  std::vector<Avalanche> out;
   std::size_t e = 0;
   for (std::size_t k = 0; k < starts.size(); ++k) {
     const double end = k + 1 < starts.size() ? starts[k + 1] : std::numeric_limits<double>::infinity();
@@ -98,8 +93,20 @@ std::optional<LargeAvalanche> first_large_avalanche(const std::vector<model::For
       ++n;
       ++e;
     }
-    if (static_cast<double>(n) >= need && n > 0) return LargeAvalanche{starts[k], n};
+    if (n > 0) out.push_back(Avalanche{starts[k], n});
   }
+  return out;
+}
+
+std::optional<LargeAvalanche> first_large_avalanche(const std::vector<model::ForceSample>& samples,
+                                                    const std::vector<model::BreakEvent>& events,
+                                                    std::size_t n_beams, double fraction) {
+  if (!(fraction >= 0.0 && fraction <= 1.0)) throw std::invalid_argument("first_large_avalanche: fraction must lie in [0, 1]");
+  if (n_beams == 0) throw std::invalid_argument("first_large_avalanche: n_beams must be > 0");
+  if (fraction == 0.0) return std::nullopt;
+  const double need = fraction * static_cast<double>(n_beams);
+  for (const auto& a : quasi_static_avalanches(samples, events))
+    if (static_cast<double>(a.breaks) >= need) return a;
   return std::nullopt;
 }
 

@@ -51,17 +51,23 @@ ForcePeak force_peak(const std::vector<model::ForceSample>& samples, std::size_t
                      ForceSignal signal = ForceSignal::elastic, double drop = 1.0,
                      double cut_t = std::numeric_limits<double>::infinity());
 
+/// The avalanches of a quasi-static run, in order (docs/analysis.md, "Quasi-static avalanches"):
+/// what one load advance sets off, the breaks after an equilibrium at a deflection larger than
+/// the equilibrium before it (the break point that the plate was advanced to) and up to the next
+/// such equilibrium, restarts at the same δ included. No time window enters. Empty when the
+/// series has no equilibria (dynamic driving). Load advances that break nothing are not listed.
+struct Avalanche {
+  double t = 0.0;             ///< time of the equilibrium it starts from
+  std::size_t breaks = 0;     ///< its size (≥ 1)
+};
+std::vector<Avalanche> quasi_static_avalanches(const std::vector<model::ForceSample>& samples,
+                                               const std::vector<model::BreakEvent>& events);
+
 /// The first avalanche of a quasi-static run that breaks at least fraction × n_beams weak-line
-/// beams (docs/model.md #33). An avalanche is what one load advance sets off: the breaks after
-/// an equilibrium at a deflection larger than the equilibrium before it (the break point that
-/// the plate was advanced to) and up to the next such equilibrium, restarts at the same δ
-/// included. Returns the time of its break point, or nothing when the series has no equilibria
+/// beams (docs/model.md #33), of quasi_static_avalanches. Returns the time of its break point, or nothing when the series has no equilibria
 /// (dynamic driving), fraction is 0 (the rule is off), or no avalanche is that large.
 /// Throws std::invalid_argument for a fraction outside [0, 1] or n_beams = 0.
-struct LargeAvalanche {
-  double t = 0.0;             ///< time of the equilibrium it starts from (the candidates end there)
-  std::size_t breaks = 0;     ///< its size
-};
+using LargeAvalanche = Avalanche;  ///< t: the force-peak candidates end there
 std::optional<LargeAvalanche> first_large_avalanche(const std::vector<model::ForceSample>& samples,
                                                     const std::vector<model::BreakEvent>& events,
                                                     std::size_t n_beams, double fraction);

@@ -185,6 +185,42 @@ def scaling(sizes, figure=None):
     return "\n".join(lines)
 
 
+def avalanches(sizes):
+    """The quasi-static avalanche table (markdown): per (limit, m) and size, the avalanches, the
+    share of single-beam ones, the mean size and τ of the MLE (bootstrap error); a last row per
+    limit with τ shared over m. Sizes without quasi-static avalanches are left out."""
+    per = {}  # (limit, m) -> {label: cell}
+    labels = []
+
+    def tau_of(f):
+        t = f["params"]["tau"]
+        e = t.get("se_boot")
+        txt = f"{t['value']:.2f}" + (f" ± {e:.2f}" if isinstance(e, (int, float)) and math.isfinite(e) else "")
+        degen = f.get("extra", {}).get("degenerate", {})
+        return f"({txt})" if "tau" in degen else txt
+
+    for lab, a, _, _ in sizes:
+        for f in a["fits"]:
+            if f["observable"] != "avalanche_size" or f["method"] != "mle":
+                continue
+            if lab not in labels:
+                labels.append(lab)
+            x = f.get("extra", {})
+            if f["pool"] == "m" and f["model"] == "powerlaw_stretched_cutoff":
+                cell = f"{int(f['n'])}, {x.get('single_fraction', float('nan')):.2f}, {x.get('mean_size', float('nan')):.1f}, {tau_of(f)}"
+                per.setdefault((f["limit"], float(f["m"])), {})[lab] = cell
+            elif f["pool"] == "all" and f["model"] == "powerlaw_stretched_cutoff_shared":
+                per.setdefault((f["limit"], float("inf")), {})[lab] = f"{int(f['n'])}, –, –, {tau_of(f)}"
+    if not labels:
+        return "(no quasi-static ensemble)"
+    lines = ["| limit | m | " + " | ".join(f"{lab}: n, P(1), mean, τ" for lab in labels) + " |",
+             "|" + "---|" * (2 + len(labels))]
+    for key in sorted(per):
+        m = "all (shared τ)" if math.isinf(key[1]) else f"{key[1]:g}"
+        lines.append(f"| {key[0]} | {m} | " + " | ".join(per[key].get(lab, "–") for lab in labels) + " |")
+    return "\n".join(lines)
+
+
 def load(spec):
     label, path = spec.split("=", 1)
     a = json.load(open(os.path.join(path, "analysis.json")))
@@ -259,6 +295,7 @@ def main(argv):
     text = open(out + ".in").read() if os.path.exists(out + ".in") else "# Validation\n\n@ENSEMBLE@\n\n@TABLE@\n"
     table = scaling(sizes, figure)
     text = text.replace("@ENSEMBLE@", "\n".join(ens)).replace("@TABLE@", "\n".join(lines)).replace("@SCALING@", table)
+    text = text.replace("@AVALANCHES@", avalanches(sizes))
     open(out, "w").write(text)
     return 0
 

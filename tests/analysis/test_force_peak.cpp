@@ -98,12 +98,16 @@ TEST(ForcePeak, TheDropRuleAppliesToTheSmoothedDynamicCurve) {
 // the one from t = 3 breaks 2 before a relaxation at t = 4 and 1 more after it (a restart at the
 // same δ, t = 5: 3 in all), the one from t = 6 breaks 1. The force never falls below half its
 // maximum: the halves jam and carry more (0.9) after the crack ran.
-TEST(ForcePeak, TheScanEndsAtTheFirstAvalancheThatCutsAFractionOfTheWeakLine) {
+struct QuasiStaticSeries {
   std::vector<ForceSample> f;
+  std::vector<BreakEvent> e;
+};
+QuasiStaticSeries quasi_static_series() {
+  QuasiStaticSeries q;
   auto add = [&](double t, double d, double v, bool eq) {
     ForceSample s{static_cast<std::uint64_t>(t), t, d, v, 0.0};
     s.equilibrium = eq;
-    f.push_back(s);
+    q.f.push_back(s);
   };
   add(0, 0.0, 0.0, true);
   add(1, 1.0, 0.4, true);   // break point 1
@@ -114,8 +118,12 @@ TEST(ForcePeak, TheScanEndsAtTheFirstAvalancheThatCutsAFractionOfTheWeakLine) {
   add(5, 2.0, 0.3, true);   // relaxed (a 40 % drop: not below half)
   add(6, 3.0, 0.9, true);   // break point 3: the jammed halves
   add(7, 3.0, 0.85, true);
-  std::vector<BreakEvent> e{test::ev(1, 1.5, 0), test::ev(2, 3.2, 1), test::ev(3, 3.7, 2), test::ev(4, 4.5, 3),
-                            test::ev(5, 6.5, 4)};
+  q.e = {test::ev(1, 1.5, 0), test::ev(2, 3.2, 1), test::ev(3, 3.7, 2), test::ev(4, 4.5, 3), test::ev(5, 6.5, 4)};
+  return q;
+}
+
+TEST(ForcePeak, TheScanEndsAtTheFirstAvalancheThatCutsAFractionOfTheWeakLine) {
+  const auto [f, e] = quasi_static_series();
   const auto big = first_large_avalanche(f, e, 10, 0.3);
   ASSERT_TRUE(big.has_value());
   EXPECT_DOUBLE_EQ(big->t, 3.0);
@@ -140,4 +148,28 @@ TEST(ForcePeak, TheScanEndsAtTheFirstAvalancheThatCutsAFractionOfTheWeakLine) {
   EXPECT_FALSE(first_large_avalanche(dyn, e, 10, 0.1).has_value());
   EXPECT_THROW(first_large_avalanche(f, e, 10, 1.5), std::invalid_argument);
   EXPECT_THROW(first_large_avalanche(f, e, 0, 0.2), std::invalid_argument);
+}
+
+// The quasi-static avalanches of the same series: one per load advance (1, 3 and 1 beams from the
+// break points at t = 1, 3 and 6; the restart at t = 4 stays in the second), in order and with
+// no time window: the breaks at t = 3.2 and 4.5 are 1.3 apart and still one avalanche. A load
+// advance that breaks nothing (the last one, to δ = 4) is not listed; a dynamic series has none.
+TEST(ForcePeak, AQuasiStaticAvalancheIsEveryBreakOfOneLoadAdvance) {
+  auto [f, e] = quasi_static_series();
+  ForceSample last{8, 8.0, 4.0, 0.95, 0.0};
+  last.equilibrium = true;
+  f.push_back(last);
+  const auto a = quasi_static_avalanches(f, e);
+  ASSERT_EQ(a.size(), 3u);
+  EXPECT_DOUBLE_EQ(a[0].t, 1.0);
+  EXPECT_EQ(a[0].breaks, 1u);
+  EXPECT_DOUBLE_EQ(a[1].t, 3.0);
+  EXPECT_EQ(a[1].breaks, 3u);
+  EXPECT_DOUBLE_EQ(a[2].t, 6.0);
+  EXPECT_EQ(a[2].breaks, 1u);
+  std::size_t total = 0;
+  for (const auto& x : a) total += x.breaks;
+  EXPECT_EQ(total, e.size());
+  for (auto& s : f) s.equilibrium = false;
+  EXPECT_TRUE(quasi_static_avalanches(f, e).empty());
 }

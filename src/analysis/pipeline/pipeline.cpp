@@ -129,6 +129,24 @@ struct Analysis {
       }, 1.0);
     }
 
+    // Quasi-static avalanches (breaks per load advance, no time window, docs/analysis.md): the
+    // same MLE of f on 1..N, in quasi-static ensembles only.
+    {
+      auto aval = [](const RunData& r) -> const std::vector<std::int64_t>& { return r.avalanches; };
+      const auto x = pooled<std::int64_t>(S, aval);
+      if (!x.empty()) {
+        out.burst_size.add(lim, "m", g.m, "avalanche", an::log_bins_int(x, opt.bins_per_decade, 1, N));
+        auto& f = add(make_fit(meta("avalanche_size", "powerlaw_stretched_cutoff", "mle"), {"tau", "b", "delta", "a"}, S,
+                               [=](const Strata& s) { return cutoff_vec(an::fit_cutoff_int(pooled<std::int64_t>(s, aval), 1, N)); },
+                               opt, threads));
+        f.extra["single_fraction"] = static_cast<double>(std::count(x.begin(), x.end(), std::int64_t{1})) / static_cast<double>(x.size());
+        f.extra["mean_size"] = mean_int(x);
+        out.curves.add(f, int_grid(1, N), [t = f.value("tau"), b = f.value("b"), d = f.value("delta"), a = f.value("a")](double k) {
+          return a * std::pow(k, -t) * std::exp(-std::pow(k / b, d));
+        }, 1.0);
+      }
+    }
+
     // Waiting times T (end-to-start on the unfiltered sequence), T ≥ T_min.
     {
       double tmin = 0.0;
@@ -422,34 +440,43 @@ struct Analysis {
       }, 1.0);
     }
 
-    // Burst size across m: joint MLE (shared τ, δ) and the data collapse.
+    // Burst size across m: joint MLE (shared τ, δ) and the data collapse; the same joint MLE for
+    // the quasi-static avalanches.
     auto sizes = [](const RunData& r) -> const std::vector<std::int64_t>& { return r.sizes; };
-    std::vector<double> tau0, delta0, b0;
-    for (const Group* g : gs) {
-      const FitRecord* f = out.find(lim, "m", g->m, "burst_size", "powerlaw_stretched_cutoff", "mle");
-      tau0.push_back(f ? f->value("tau") : kNaN);
-      delta0.push_back(f ? f->value("delta") : kNaN);
-      b0.push_back(f ? f->value("b") : kNaN);
-    }
-    if (gs.size() >= 2) {
+    auto joint = [&](const char* obs, auto of) -> FitRecord& {
+      std::vector<double> tau0, delta0, b0;
+      for (const Group* g : gs) {
+        const FitRecord* f = out.find(lim, "m", g->m, obs, "powerlaw_stretched_cutoff", "mle");
+        tau0.push_back(f ? f->value("tau") : kNaN);
+        delta0.push_back(f ? f->value("delta") : kNaN);
+        b0.push_back(f ? f->value("b") : kNaN);
+      }
       std::vector<std::string> names{"tau", "delta", "alpha_from_b"};
       for (const Group* g : gs) names.push_back("b_m=" + m_label(g->m));
       const std::size_t k = names.size();
-      auto& j = add(make_fit(FitMeta{lim, "all", kNaN, "burst_size", "powerlaw_stretched_cutoff_shared", "mle"}, names, all,
-                             [=](const Strata& s) {
-                               std::vector<std::vector<std::int64_t>> xs;
-                               for (const auto& st : s) xs.push_back(pooled<std::int64_t>(Strata{st}, sizes));
-                               const JointFit jf = fit_joint_cutoff(xs, support, tau0, delta0, b0);
-                               std::vector<double> v{jf.tau, jf.delta, jf.alpha_b};
-                               v.insert(v.end(), jf.b.begin(), jf.b.end());
-                               v.resize(2 * k, kNaN);
-                               double n = 0.0;
-                               for (const auto& x : xs) n += static_cast<double>(x.size());
-                               v.push_back(n);
-                               v.push_back(jf.ll);
-                               return v;
-                             },
-                             opt, threads));
+      return add(make_fit(FitMeta{lim, "all", kNaN, obs, "powerlaw_stretched_cutoff_shared", "mle"}, names, all,
+                           [=](const Strata& s) {
+                             std::vector<std::vector<std::int64_t>> xs;
+                             for (const auto& st : s) xs.push_back(pooled<std::int64_t>(Strata{st}, of));
+                             const JointFit jf = fit_joint_cutoff(xs, support, tau0, delta0, b0);
+                             std::vector<double> v{jf.tau, jf.delta, jf.alpha_b};
+                             v.insert(v.end(), jf.b.begin(), jf.b.end());
+                             v.resize(2 * k, kNaN);
+                             double n = 0.0;
+                             for (const auto& x : xs) n += static_cast<double>(x.size());
+                             v.push_back(n);
+                             v.push_back(jf.ll);
+                             return v;
+                           },
+                           opt, threads));
+    };
+    const bool quasi_static = std::all_of(gs.begin(), gs.end(), [&](const Group* g) {
+      return out.find(lim, "m", g->m, "avalanche_size", "powerlaw_stretched_cutoff", "mle") != nullptr;
+    });
+    if (gs.size() >= 2 && quasi_static)
+      joint("avalanche_size", [](const RunData& r) -> const std::vector<std::int64_t>& { return r.avalanches; });
+    if (gs.size() >= 2) {
+      auto& j = joint("burst_size", sizes);
       if (j.status == "ok" && j.value("tau") < 2.0) {
         const auto c = an::collapse_constraint(j.value("tau"));
         j.extra["collapse_constraint_alpha"] = c[0];

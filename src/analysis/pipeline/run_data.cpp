@@ -167,6 +167,7 @@ RunData load_run(const fs::path& dir, const fs::path& root, std::size_t curve_po
   r.series = an::burst_time_series(bursts, keep);
 
   const auto force = an::read_force_csv((dir / "force.csv").string());
+  for (const auto& a : an::quasi_static_avalanches(force, ev)) r.avalanches.push_back(static_cast<std::int64_t>(a.breaks));
   if (force.size() > 2) {
     const auto peak = an::run_force_peak(force, ev, r.N, static_cast<std::size_t>(def.analysis.smooth_window),
                                          peak_drop > 0.0 ? peak_drop : def.analysis.peak_drop,

@@ -39,6 +39,7 @@ struct RunData {
   std::size_t bursts = 0, bursts_removed = 0;  ///< unfiltered bursts, and those h/Δ removed
   std::vector<std::int64_t> sizes;       ///< Δ of the bursts passing the coherence filter
   std::vector<std::int64_t> sizes_all;   ///< Δ of every burst
+  std::vector<std::int64_t> avalanches;  ///< breaks per load advance, quasi-static runs (no window; empty if driven)
   std::vector<double> waiting;           ///< T end-to-start on the unfiltered sequence (default)
   std::vector<double> waiting_ss;        ///< T start-to-start, unfiltered
   std::vector<double> waiting_filtered;  ///< T end-to-start on the filtered sequence

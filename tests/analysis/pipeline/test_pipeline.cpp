@@ -142,6 +142,59 @@ TEST(Pipeline, HandMadeRunGivesTheCountedAnswers) {
   EXPECT_TRUE(fs::exists(d / "foreign" / "notes.txt"));
 }
 
+// The same breaks in a quasi-static run: load advances to δ = k at t = k − 0.01 (k = 1..6), each
+// relaxed at t = k + 0.1. The avalanches are the breaks of one load advance, whatever their
+// spacing in time: {0} | {1, 2} | {8, 3} | {4, 5} | {6, 9} | {7}. With t_corr = 0.005, shorter than
+// every gap between break steps, the bursts are single breaks but for {4, 5} (one step).
+TEST(Pipeline, QuasiStaticAvalanchesAreCountedPerLoadAdvanceWithoutAWindow) {
+  const auto d = temp_dir("avalanche");
+  const std::vector<model::BreakEvent> events = {ev(100, 0), ev(200, 1), ev(201, 2), ev(300, 8), ev(301, 3),
+                                                 ev(400, 4), ev(400, 5), ev(500, 6), ev(505, 9), ev(600, 7)};
+  std::vector<model::ForceSample> force;
+  auto add = [&](double t, double defl, double F, bool eq) {
+    model::ForceSample s;
+    s.step = static_cast<std::uint64_t>(std::lround(t * 100.0));
+    s.t = t;
+    s.deflection = defl;
+    s.f_elastic = F;
+    s.equilibrium = eq;
+    force.push_back(s);
+  };
+  add(0.0, 0.0, 0.0, true);
+  for (int k = 1; k <= 6; ++k) {
+    add(k - 0.01, k, 0.1 * k, true);         // the break point of advance k
+    add(k + 0.02, k, 0.1 * k, false);        // inside its avalanche
+    add(k + 0.1, k, 0.1 * k - 0.05, true);   // relaxed
+  }
+  const auto scene = test::scene_text(false, 2.0, 1, 24.0, 10.0, "[analysis]\nt_corr = 0.005\n");
+  test::write_run(d / "run1", scene, events, force, 10, 24.0, 10.0, 0.01);
+  const auto dirs = pipeline::find_run_dirs(d);
+  ASSERT_EQ(dirs.size(), 1u);
+  const auto r = pipeline::load_run(dirs[0], d);
+  EXPECT_EQ(r.avalanches, (std::vector<std::int64_t>{1, 2, 2, 2, 2, 1}));
+  EXPECT_EQ(r.sizes_all, (std::vector<std::int64_t>{1, 1, 1, 1, 1, 2, 1, 1, 1}));
+  pipeline::PipelineOptions opt;
+  opt.bootstrap = 0;
+  opt.quiet = true;
+  const auto a = pipeline::run_pipeline({r}, opt, d / "analysis");
+  const auto* f = find_fit(a, "stretching", "m", 2.0, "avalanche_size", "powerlaw_stretched_cutoff", "mle");
+  ASSERT_NE(f, nullptr);
+  EXPECT_EQ(f->at("n").get<double>(), 6.0);
+  EXPECT_NEAR(f->at("extra").at("single_fraction").get<double>(), 2.0 / 6.0, 1e-12);
+  EXPECT_NEAR(f->at("extra").at("mean_size").get<double>(), 10.0 / 6.0, 1e-12);
+  long n2 = 0;
+  for (const auto& row : read_csv(d / "analysis" / "burst_size.csv"))
+    if (row.at("variant") == "avalanche" && row.at("bin_lo") == "2") n2 = std::stol(row.at("count"));
+  EXPECT_EQ(n2, 4);
+  // A driven run (no equilibria) has no avalanches and no avalanche fit.
+  for (auto& s : force) s.equilibrium = false;
+  test::write_run(d / "run1", scene, events, force, 10, 24.0, 10.0, 0.01);
+  const auto rd = pipeline::load_run(dirs[0], d);
+  EXPECT_TRUE(rd.avalanches.empty());
+  const auto ad = pipeline::run_pipeline({rd}, opt, d / "analysis");
+  EXPECT_EQ(find_fit(ad, "stretching", "m", 2.0, "avalanche_size", "powerlaw_stretched_cutoff", "mle"), nullptr);
+}
+
 TEST(Pipeline, FindsOnlyCompleteRunsAndGroupsByLimitAndM) {
   const auto d = temp_dir("find");
   test::SynthSpec s;
