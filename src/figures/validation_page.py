@@ -262,6 +262,7 @@ def main(argv):
     head += " | verdict |"
     lines.append(head)
     lines.append("|" + "---|" * (head.count("|") - 1))
+    noted = set()
     for k in order:
         vid, q = k
         paper = next((rows[k]["paper"] for _, _, rows, _ in sizes if k in rows), "")
@@ -282,7 +283,13 @@ def main(argv):
             auto = auto_verdict(r)
             if auto:
                 autos.append(f"{lab}: {auto}")
-        v = verdicts.get(f"{vid} {q}", verdicts.get(vid, ""))
+        v = verdicts.get(f"{vid} {q}")
+        if v is None:
+            # a note shared by every row of an id is written out on its first row only
+            v = verdicts.get(vid, "")
+            if v and vid in noted:
+                v = f"see the first {vid} row"
+            noted.add(vid)
         row += " | " + "; ".join(autos + ([v] if v else [])) + " |"
         lines.append(row.replace("\n", " "))
     ens = ["| size | limit | bar | N (mean) | runs | m | system |", "|---|---|---|---|---|---|---|"]
