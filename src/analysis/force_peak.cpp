@@ -76,11 +76,14 @@ ForcePeak force_peak(const std::vector<model::ForceSample>& samples, std::size_t
 std::vector<Avalanche> quasi_static_avalanches(const std::vector<model::ForceSample>& samples,
                                                const std::vector<model::BreakEvent>& events) {
   // The break points: equilibria at a deflection beyond the previous equilibrium's.
-  std::vector<double> starts;
+  std::vector<double> starts, defl;
   double last_d = -std::numeric_limits<double>::infinity();
   for (const auto& s : samples) {
     if (!s.equilibrium) continue;
-    if (s.deflection > last_d) starts.push_back(s.t);
+    if (s.deflection > last_d) {
+      starts.push_back(s.t);
+      defl.push_back(s.deflection);
+    }
     last_d = std::max(last_d, s.deflection);
   }
   std::vector<Avalanche> out;
@@ -93,7 +96,7 @@ std::vector<Avalanche> quasi_static_avalanches(const std::vector<model::ForceSam
       ++n;
       ++e;
     }
-    if (n > 0) out.push_back(Avalanche{starts[k], n});
+    if (n > 0) out.push_back(Avalanche{starts[k], n, defl[k]});
   }
   return out;
 }

@@ -59,6 +59,7 @@ ForcePeak force_peak(const std::vector<model::ForceSample>& samples, std::size_t
 struct Avalanche {
   double t = 0.0;             ///< time of the equilibrium it starts from
   std::size_t breaks = 0;     ///< its size (≥ 1)
+  double deflection = 0.0;    ///< the plate's deflection there (held while the avalanche runs)
 };
 std::vector<Avalanche> quasi_static_avalanches(const std::vector<model::ForceSample>& samples,
                                                const std::vector<model::BreakEvent>& events);

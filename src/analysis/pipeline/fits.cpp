@@ -77,7 +77,7 @@ void flag_degenerate(FitRecord& f) {
   };
   const std::string& mo = f.model;
   if (mo == "powerlaw_stretched_cutoff" || mo == "powerlaw_exp_cutoff" || mo == "powerlaw_stretched_cutoff_shared") {
-    if (f.observable == "waiting_time")  // τ ≪ 0 with δ → 0 mimics a hump: not a decaying power law
+    if (f.observable == "waiting_time" || f.observable == "waiting_load")  // τ ≪ 0 with δ → 0 mimics a hump: not a decaying power law
       check("tau", -5.0, 19.5, "(τ < −5: a hump, not a decaying power law; or at the bound 20)");
     else
       check("tau", -19.5, 19.5, "(at the search bound ±20)");

@@ -162,6 +162,7 @@ struct Analysis {
       if (const auto v = pooled<double>(S, wf); !v.empty())
         out.waiting.add(lim, "m", g.m, "filtered", an::log_bins(v, opt.bins_per_decade, tmin));
       waiting_fits(lim, "m", g.m, S, tmin);
+      load_waiting(lim, "m", g.m, S);
     }
 
     // Crack-tip jumps: the paper's mixture a l^−γ + c e^−l/b, and power law × exponential cutoff.
@@ -275,13 +276,26 @@ struct Analysis {
     out.curves.add(f, int_grid(1, N), y, scale);
   }
 
+  /// Quasi-static runs: the loading time Δδ/v0 between consecutive avalanches (variant
+  /// "loading" of waiting_time.csv, observable waiting_load), fitted as P(T) from the mode of its
+  /// log bins (there is no window below which two avalanches merge).
+  void load_waiting(const std::string& lim, const std::string& pool, double m, const Strata& S) {
+    auto wl = [](const RunData& r) -> const std::vector<double>& { return r.waiting_load; };
+    const auto T = pooled<double>(S, wl);
+    if (T.empty()) return;
+    const double lo = *std::min_element(T.begin(), T.end());
+    out.waiting.add(lim, pool, m, "loading", an::log_bins(T, opt.bins_per_decade, lo));
+    waiting_fits(lim, pool, m, S, lo, "waiting_load", &RunData::waiting_load);
+  }
+
   /// Fits of P(T) on T ≥ T_min. `tlo` = factor · t_corr (T ≥ t_corr by construction); with
   /// t_min_at_mode the fit starts at the lower edge of the modal log bin of the pooled sample
   /// when that lies higher: the paper's f decreases monotonically, and the rise below the mode
   /// (the time the stress takes to reach the next beam) is not part of it. T_min is fixed from
   /// the original runs and kept in every bootstrap replicate.
-  void waiting_fits(const std::string& lim, const std::string& pool, double m, const Strata& S, double tlo) {
-    auto wt = [](const RunData& r) -> const std::vector<double>& { return r.waiting; };
+  void waiting_fits(const std::string& lim, const std::string& pool, double m, const Strata& S, double tlo,
+                    const char* obs = "waiting_time", std::vector<double> RunData::*mem = &RunData::waiting) {
+    auto wt = [mem](const RunData& r) -> const std::vector<double>& { return r.*mem; };
     double tmin = tlo;
     if (opt.t_min_at_mode) {
       const auto all = pooled<double>(S, wt);
@@ -293,7 +307,7 @@ struct Analysis {
         if (h.size() > 0) tmin = std::max(tlo, h.edges[best]);
       }
     }
-    FitMeta base{lim, pool, m, "waiting_time", "", ""};
+    FitMeta base{lim, pool, m, obs, "", ""};
     auto mk = [&](const char* model, const char* method) {
       FitMeta x = base;
       x.model = model;
@@ -562,6 +576,7 @@ struct Analysis {
       if (const auto T = pooled<double>(S, wt); !T.empty())
         out.waiting.add(lim, pool, kNaN, "end_to_start", an::log_bins(T, opt.bins_per_decade, tmin));
       waiting_fits(lim, pool, kNaN, S, tmin);
+      load_waiting(lim, pool, kNaN, S);
       auto lj = [](const RunData& r) -> const std::vector<std::int64_t>& { return r.ctj; };
       auto ln = [](const RunData& r) -> const std::vector<std::int64_t>& { return r.nucl; };
       if (const auto l = pooled<std::int64_t>(S, lj); !l.empty())
@@ -863,6 +878,21 @@ json run_pipeline(const std::vector<RunData>& runs, const PipelineOptions& opt, 
   wait_row("V9", "τ_T^b, all m", "1.8 ± 0.15", "bending", "all", pool_ms("bending", "all"));
   wait_row("V9", "τ_T^b, low disorder", "1.8 ± 0.15", "bending", "low", pool_ms("bending", "low"));
   wait_row("V9", "τ_T^b, high disorder", "1.8 ± 0.15", "bending", "high", pool_ms("bending", "high"));
+  // The v0 → 0 limit of T: the loading time Δδ/v0 between avalanches (quasi-static ensembles only).
+  if (O.find("stretching", "all", kNaN, "waiting_load", "powerlaw_stretched_cutoff", "mle") ||
+      O.find("bending", "all", kNaN, "waiting_load", "powerlaw_stretched_cutoff", "mle")) {
+    // The power law × exponential cutoff: the stretched form fits the flat density below the
+    // cutoff as a hump (τ < 0, δ ≪ 1) and says nothing about a power law.
+    const char* lt = " (loading time Δδ/v0 between avalanches, δ = 1)";
+    auto load_row = [&](const char* id, const std::string& q, const char* paper, const char* lim, const char* pool) {
+      fit_row(id, q + lt, paper, lim, pool, kNaN, "waiting_load", "powerlaw_exp_cutoff", "mle", "tau", 1, pool_ms(lim, pool));
+    };
+    load_row("V8", "τ_T^s, low disorder", "1.9 ± 0.15", "stretching", "low");
+    load_row("V8", "τ_T^s, high disorder", "1.5 ± 0.1", "stretching", "high");
+    load_row("V9", "τ_T^b, all m", "1.8 ± 0.15", "bending", "all");
+    load_row("V9", "τ_T^b, low disorder", "1.8 ± 0.15", "bending", "low");
+    load_row("V9", "τ_T^b, high disorder", "1.8 ± 0.15", "bending", "high");
+  }
   for (const std::string lim : {"stretching", "bending"}) {
     if (!O.limits.contains(lim)) continue;
     const json& li = O.limits[lim];
@@ -986,6 +1016,9 @@ json run_pipeline(const std::vector<RunData>& runs, const PipelineOptions& opt, 
                                  "run's analysis.peak_avalanche, default {:g}; 0 = no such end)",
                                  scene::AnalysisDef{}.peak_drop, scene::AnalysisDef{}.peak_avalanche)},
       {"waiting_time", "end of one burst to the start of the next, on the unfiltered sequence; fits on T ≥ T_min"},
+      {"avalanche", "quasi-static runs: the breaks of one load advance, from its break point to the next (no time window)"},
+      {"waiting_load", "quasi-static runs: the loading time (δ_{k+1} − δ_k)/v0 between the break points of consecutive "
+                       "avalanches, v0 = plates.speed (the loading clock); fits from the modal log bin"},
       {"limit", "stretching when breaking.lambda_eps < 1, otherwise bending"},
       {"disorder_pools", fmt::format("high: m ≤ {:g}; low: m > {:g}; all", opt.high_disorder_m, opt.high_disorder_m)},
       {"lengths", "l_CTJ and l_nucl in beams (ranks on the weak line); *_frac columns divide by the mean N (≈ / L_c)"},

@@ -167,7 +167,15 @@ RunData load_run(const fs::path& dir, const fs::path& root, std::size_t curve_po
   r.series = an::burst_time_series(bursts, keep);
 
   const auto force = an::read_force_csv((dir / "force.csv").string());
-  for (const auto& a : an::quasi_static_avalanches(force, ev)) r.avalanches.push_back(static_cast<std::int64_t>(a.breaks));
+  {
+    const auto av = an::quasi_static_avalanches(force, ev);
+    for (std::size_t k = 0; k < av.size(); ++k) {
+      r.avalanches.push_back(static_cast<std::int64_t>(av[k].breaks));
+      // The time the plate, at the loading clock's speed v0, takes from one avalanche's break
+      // point to the next: the waiting time of the v0 → 0 limit (docs/analysis.md).
+      if (k > 0 && r.v0 > 0.0) r.waiting_load.push_back((av[k].deflection - av[k - 1].deflection) / r.v0);
+    }
+  }
   if (force.size() > 2) {
     const auto peak = an::run_force_peak(force, ev, r.N, static_cast<std::size_t>(def.analysis.smooth_window),
                                          peak_drop > 0.0 ? peak_drop : def.analysis.peak_drop,

@@ -43,6 +43,7 @@ struct RunData {
   std::vector<double> waiting;           ///< T end-to-start on the unfiltered sequence (default)
   std::vector<double> waiting_ss;        ///< T start-to-start, unfiltered
   std::vector<double> waiting_filtered;  ///< T end-to-start on the filtered sequence
+  std::vector<double> waiting_load;      ///< quasi-static runs: loading time Δδ/v0 between consecutive avalanches
   std::vector<std::int64_t> ctj;         ///< l_CTJ [beams], whole run
   std::vector<std::int64_t> nucl, nucl_tip;  ///< l_nucl [beams] in the window: from the FPZ top / from the tip
   analysis::DamageSnapshot profile;      ///< beams ahead of the tip when the crack spans L_c/2

@@ -142,10 +142,12 @@ TEST(Pipeline, HandMadeRunGivesTheCountedAnswers) {
   EXPECT_TRUE(fs::exists(d / "foreign" / "notes.txt"));
 }
 
-// The same breaks in a quasi-static run: load advances to δ = k at t = k − 0.01 (k = 1..6), each
+// The same breaks in a quasi-static run: load advances to δ = k² at t = k − 0.01 (k = 1..6), each
 // relaxed at t = k + 0.1. The avalanches are the breaks of one load advance, whatever their
 // spacing in time: {0} | {1, 2} | {8, 3} | {4, 5} | {6, 9} | {7}. With t_corr = 0.005, shorter than
-// every gap between break steps, the bursts are single breaks but for {4, 5} (one step).
+// every gap between break steps, the bursts are single breaks but for {4, 5} (one step). The
+// loading times between avalanches are Δδ/v0 = (2k + 1)/0.5 for k = 1..5, whatever the clock did
+// in between.
 TEST(Pipeline, QuasiStaticAvalanchesAreCountedPerLoadAdvanceWithoutAWindow) {
   const auto d = temp_dir("avalanche");
   const std::vector<model::BreakEvent> events = {ev(100, 0), ev(200, 1), ev(201, 2), ev(300, 8), ev(301, 3),
@@ -162,16 +164,18 @@ TEST(Pipeline, QuasiStaticAvalanchesAreCountedPerLoadAdvanceWithoutAWindow) {
   };
   add(0.0, 0.0, 0.0, true);
   for (int k = 1; k <= 6; ++k) {
-    add(k - 0.01, k, 0.1 * k, true);         // the break point of advance k
-    add(k + 0.02, k, 0.1 * k, false);        // inside its avalanche
-    add(k + 0.1, k, 0.1 * k - 0.05, true);   // relaxed
+    add(k - 0.01, k * k, 0.1 * k, true);         // the break point of advance k
+    add(k + 0.02, k * k, 0.1 * k, false);        // inside its avalanche
+    add(k + 0.1, k * k, 0.1 * k - 0.05, true);   // relaxed
   }
-  const auto scene = test::scene_text(false, 2.0, 1, 24.0, 10.0, "[analysis]\nt_corr = 0.005\n");
+  const auto scene = test::scene_text(false, 2.0, 1, 24.0, 10.0, "[plates]\nspeed = 0.5\n[analysis]\nt_corr = 0.005\n");
   test::write_run(d / "run1", scene, events, force, 10, 24.0, 10.0, 0.01);
   const auto dirs = pipeline::find_run_dirs(d);
   ASSERT_EQ(dirs.size(), 1u);
   const auto r = pipeline::load_run(dirs[0], d);
   EXPECT_EQ(r.avalanches, (std::vector<std::int64_t>{1, 2, 2, 2, 2, 1}));
+  ASSERT_EQ(r.waiting_load.size(), 5u);
+  for (int k = 1; k <= 5; ++k) EXPECT_NEAR(r.waiting_load[k - 1], (2.0 * k + 1.0) / 0.5, 1e-12) << k;
   EXPECT_EQ(r.sizes_all, (std::vector<std::int64_t>{1, 1, 1, 1, 1, 2, 1, 1, 1}));
   pipeline::PipelineOptions opt;
   opt.bootstrap = 0;
@@ -182,6 +186,12 @@ TEST(Pipeline, QuasiStaticAvalanchesAreCountedPerLoadAdvanceWithoutAWindow) {
   EXPECT_EQ(f->at("n").get<double>(), 6.0);
   EXPECT_NEAR(f->at("extra").at("single_fraction").get<double>(), 2.0 / 6.0, 1e-12);
   EXPECT_NEAR(f->at("extra").at("mean_size").get<double>(), 10.0 / 6.0, 1e-12);
+  const auto* w = find_fit(a, "stretching", "m", 2.0, "waiting_load", "powerlaw_exp_cutoff", "mle");
+  ASSERT_NE(w, nullptr);
+  // Log bins from the lowest loading time, 6, at 5 per decade: [6, 9.51) holds 1, [9.51, 15.1) 2 and
+  // [15.1, 23.9) 2; the density is highest in the second, so the fit starts there: 10, 14, 18, 22.
+  EXPECT_EQ(w->at("n").get<double>(), 4.0);
+  EXPECT_NEAR(w->at("extra").at("T_min").get<double>(), 6.0 * std::pow(10.0, 0.2), 1e-9);
   long n2 = 0;
   for (const auto& row : read_csv(d / "analysis" / "burst_size.csv"))
     if (row.at("variant") == "avalanche" && row.at("bin_lo") == "2") n2 = std::stol(row.at("count"));
@@ -191,8 +201,10 @@ TEST(Pipeline, QuasiStaticAvalanchesAreCountedPerLoadAdvanceWithoutAWindow) {
   test::write_run(d / "run1", scene, events, force, 10, 24.0, 10.0, 0.01);
   const auto rd = pipeline::load_run(dirs[0], d);
   EXPECT_TRUE(rd.avalanches.empty());
+  EXPECT_TRUE(rd.waiting_load.empty());
   const auto ad = pipeline::run_pipeline({rd}, opt, d / "analysis");
   EXPECT_EQ(find_fit(ad, "stretching", "m", 2.0, "avalanche_size", "powerlaw_stretched_cutoff", "mle"), nullptr);
+  EXPECT_EQ(find_fit(ad, "stretching", "m", 2.0, "waiting_load", "powerlaw_exp_cutoff", "mle"), nullptr);
 }
 
 TEST(Pipeline, FindsOnlyCompleteRunsAndGroupsByLimitAndM) {
