@@ -18,6 +18,8 @@ FIGURES = {
     "ctj_{l}": ("Figs. 11, 12", "crack-tip jump lengths p(l_CTJ) per m", "ctj"),
     "nucleation_{l}": ("Figs. 13, 14", "nucleation lengths p(l_nucl) per m", "nucleation"),
     "damage_profile_{l}": ("Fig. 15", "damage profile d(r) ahead of the crack tip per m", "damage_profile"),
+    "quasi_static_{l}": (None, "quasi-static avalanche sizes (the breaks of one load advance, no time window) per m, "
+                         "and the loading times Δδ/v0 between consecutive avalanches", "avalanche_size"),
 }
 
 
@@ -41,7 +43,10 @@ def main():
         for lim in limits:
             stem = pattern.format(l=lim) if lim else pattern
             lims = [lim] if lim else [l for l in LIMITS if meta["limits"].get(l)]
-            lines = [f"# {stem}", "", f"Stands for the paper's {paper}: {what}.", ""]
+            if paper is None and not any(f["observable"] == obs and f["limit"] in lims for f in fits):
+                continue  # a figure beyond the paper that this analysis has no data for (not drawn)
+            lines = [f"# {stem}", "",
+                     f"Stands for the paper's {paper}: {what}." if paper else f"Beyond the paper: {what}.", ""]
             for l in lims:
                 info = meta["limits"].get(l) or {}
                 per_m = ", ".join(f"m = {g['m']:g}: {int(g['runs'])}" for g in groups if g["limit"] == l)
@@ -49,14 +54,17 @@ def main():
             if t_corr:
                 lines.append(f"- Burst window t_corr = {', '.join(f'{t:g}' for t in t_corr)} τ.")
             if obs:
-                shown = [f for f in fits if f["observable"] == obs and (lim is None or f["limit"] == lim)]
+                obs_shown = (obs, "waiting_load") if obs == "avalanche_size" else (obs,)
+                shown = [f for f in fits if f["observable"] in obs_shown and (lim is None or f["limit"] == lim)]
                 models = {}
                 for f in shown:
-                    key = (f["limit"], f["pool"], str(f["m"]), f["model"], f["method"])
+                    key = (f["limit"], f["pool"], str(f["m"]), f["observable"], f["model"], f["method"])
                     models.setdefault(key, []).append(f)
                 if models:
                     lines.append("- Fits:")
-                for (l, pool, _, model, method), ps in sorted(models.items(), key=lambda kv: str(kv[0])):
+                for (l, pool, _, ob, model, method), ps in sorted(models.items(), key=lambda kv: str(kv[0])):
+                    if len(obs_shown) > 1:
+                        model = f"{ob}: {model}"
                     m = ps[0]["m"]
                     where = f"m = {m:g}" if isinstance(m, float) and math.isfinite(m) else f"pooled ({pool})"
                     status = ps[0]["status"]

@@ -183,6 +183,11 @@ TEST(Figures, DrawsEveryFigureFromASyntheticAnalysis) {
     }
   EXPECT_TRUE(fs::exists(d / "fig" / "snapshot_bending.png"));
   EXPECT_FALSE(fs::exists(d / "fig" / "snapshot_stretching.png"));
+  // The synthetic runs are driven (no equilibria): no quasi-static avalanches, so neither the
+  // figure beyond the paper nor its caption.
+  for (const char* l : {"stretching", "bending"})
+    for (const char* ext : {".png", ".pdf", ".caption.md"})
+      EXPECT_FALSE(fs::exists(d / "fig" / (std::string("quasi_static_") + l + ext))) << l << ext;
 
   // A failing script is an error that shows its stderr.
   fs::create_directories(d / "scripts");
