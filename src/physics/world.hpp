@@ -365,7 +365,13 @@ class World {
   // (not certified, unbonded, the bond broken or beams off, or no valid constants).
   const SharedEdgeRest* sliver_rest(const Pair& p) const;
   SliverBatch sliver_batch_;                 // the bonded pairs the model evaluates, by slot
-  std::vector<std::uint32_t> others_;        // the other pairs' slots, ascending
+  // The other pairs, ascending by slot, with their grains: the contacts pass visits them sparsely,
+  // and a read of the 56-byte Pair record for i and j alone missed the cache (most are settled by
+  // the bounding boxes).
+  struct OtherPair {
+    std::uint32_t slot, i, j, certified;  // certified: cert.i0 >= 0 (a broken or unmodelled bond)
+  };
+  std::vector<OtherPair> others_;
   std::vector<std::uint8_t> sliver_status_;  // per batch entry, written by the batch
   std::vector<std::int32_t> sep_edge_;  // per pair: last separating edge (find_separating_edge), -1: none
   // The forces pass. Per tile of grains: partial sums (beam energy and Kelvin–Voigt power,

@@ -387,7 +387,7 @@ void World::layout_pairs() {
     const SharedEdgeRest* rest = sliver_rest(p);
     const auto slot = static_cast<std::uint32_t>(s);
     if (rest == nullptr) {
-      others_.push_back(slot);
+      others_.push_back(OtherPair{slot, p.i, p.j, p.cert.i0 >= 0 ? 1u : 0u});
       continue;
     }
     const std::uint32_t fi = first_vertex_[p.i], fj = first_vertex_[p.j];

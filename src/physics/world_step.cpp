@@ -287,18 +287,18 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
   };
   // The general clipper, for pairs without a certificate that holds now. Cached separating
   // edge: most candidate pairs stay separated by the edge line that separated them last step.
-  auto generic = [&](std::size_t s) {
-    const Pair& pr = pairs_[s];
-    const auto pi = polygon(pr.i);
-    const auto pj = polygon(pr.j);
+  // (i, j: pair s's grains, passed in: the record is read only when the cached edge fails.)
+  auto generic = [&](std::size_t s, std::uint32_t i, std::uint32_t j) {
+    const auto pi = polygon(i);
+    const auto pj = polygon(j);
     std::int32_t& sep = sep_edge_[s];
     if (sep >= 0) {
       const auto k = static_cast<std::size_t>(sep);
       if (k < pi.size() ? geometry::edge_separates(pi, k, pj) : geometry::edge_separates(pj, k - pi.size(), pi))
         return;
     }
-    const Vec2 Ri{pos_[3 * pr.i], pos_[3 * pr.i + 1]}, Rj{pos_[3 * pr.j], pos_[3 * pr.j + 1]};
-    const geometry::Overlap o = geometry::overlap_from_edge(pi, pj, Ri, Rj, min_area_, pr.first_edge());
+    const Vec2 Ri{pos_[3 * i], pos_[3 * i + 1]}, Rj{pos_[3 * j], pos_[3 * j + 1]};
+    const geometry::Overlap o = geometry::overlap_from_edge(pi, pj, Ri, Rj, min_area_, pairs_[s].first_edge());
     if (!o.valid) {
       sep = geometry::find_separating_edge(pi, pj);
       return;
@@ -324,7 +324,7 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
         const Pair& pr = pairs_[s];
         const std::uint32_t i = pr.i, j = pr.j;
         if (status == NeighbourLanes::kGeneric) {
-          generic(s);
+          generic(s, i, j);
           continue;
         }
         geometry::Overlap o;
@@ -374,7 +374,7 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
       const double* bxj = box_.data() + 4 * j;
       if (bxi[0] > bxj[2] || bxj[0] > bxi[2] || bxi[1] > bxj[3] || bxj[1] > bxi[3]) return;
     }
-    generic(s);
+    generic(s, i, j);
   };
   if (shared_edge_) {
     // contact.bonded_overlap = "shared_edge": the bonded pairs of this range by the closed form
@@ -401,9 +401,22 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
       part.rotation += sliver_status_[e] == kSliverRotation;
       visit(slots[e]);
     }
-    const std::size_t o0 = static_cast<std::size_t>(std::lower_bound(others_.begin(), others_.end(), s0) - others_.begin());
-    const std::size_t o1 = static_cast<std::size_t>(std::lower_bound(others_.begin(), others_.end(), s1) - others_.begin());
-    for (std::size_t k = o0; k < o1; ++k) visit(others_[k]);
+    auto below = [](const OtherPair& o, std::size_t s) { return o.slot < s; };
+    const std::size_t o0 = static_cast<std::size_t>(std::lower_bound(others_.begin(), others_.end(), s0, below) - others_.begin());
+    const std::size_t o1 = static_cast<std::size_t>(std::lower_bound(others_.begin(), others_.end(), s1, below) - others_.begin());
+    for (std::size_t k = o0; k < o1; ++k) {
+      const OtherPair& op = others_[k];
+      if (op.certified != 0) {
+        visit(op.slot);
+        continue;
+      }
+      // visit's path for a pair without a certificate, with i and j from the record.
+      pair_push_.push[op.slot] = Push{0.0, 0.0, {0.0, 0.0}};
+      const double* bxi = box_.data() + 4 * op.i;
+      const double* bxj = box_.data() + 4 * op.j;
+      if (bxi[0] > bxj[2] || bxj[0] > bxi[2] || bxi[1] > bxj[3] || bxj[1] > bxi[3]) continue;
+      generic(op.slot, op.i, op.j);
+    }
   } else {
     for (std::size_t s = s0; s < s1; ++s) visit(s);
   }
