@@ -9,9 +9,8 @@
 // linear functions: the trapezoid (or triangle) over 0 ≤ s ≤ w, plus at each end the integral of
 // the piecewise linear cut s = max/min(c_i(y), c_j(y)) over the end's thickness. The one
 // approximation is that the strip is taken level within each end region (a third-order error);
-// the normal is perpendicular to the mean direction of the two edges (the chord of the exact
-// model lies between them: a first-order error in the direction of a first-order force, so a
-// second-order error in the force). See shared_edge_kernel.inc for the formulas.
+// the normal is perpendicular to the chord between one boundary crossing at each end of the
+// sliver, the ones the exact model's chord takes. See shared_edge_kernel.inc for the formulas.
 //
 // The model does not apply, and the exact clipping decides (a fallback, counted in summary.json),
 // when |φ_i − φ_j| > κ (the certificate's bound, geometry::shared_edge_certificate; κ ≤ ½ sin α
