@@ -303,6 +303,15 @@ def main(argv):
     table = scaling(sizes, figure)
     text = text.replace("@ENSEMBLE@", "\n".join(ens)).replace("@TABLE@", "\n".join(lines)).replace("@SCALING@", table)
     text = text.replace("@AVALANCHES@", avalanches(sizes))
+    # @RUNS:<size label>@: the runs of that size and their range of seeds per (limit, m).
+    for lab, a, _, _ in sizes:
+        per = {}
+        for g in a["groups"]:
+            per.setdefault(g["limit"], []).append(int(g["runs"]))
+        total = sum(sum(v) for v in per.values())
+        desc = "; ".join(f"{lim} {min(v)}–{max(v)} per m" if min(v) != max(v) else f"{lim} {v[0]} per m"
+                         for lim, v in sorted(per.items()))
+        text = text.replace(f"@RUNS:{lab}@", f"{total} runs ({desc})")
     open(out, "w").write(text)
     return 0
 
