@@ -290,7 +290,7 @@ def main(argv):
             if v and vid in noted:
                 v = f"see the first {vid} row"
             noted.add(vid)
-        row += " | " + "; ".join(autos + ([v] if v else [])) + " |"
+        row += " | " + "; ".join(autos + ([v.replace("|", chr(92) + "|")] if v else [])) + " |"
         lines.append(row.replace("\n", " "))
     ens = ["| size | limit | bar | N (mean) | runs | m | system |", "|---|---|---|---|---|---|---|"]
     for lab, a, _, _ in sizes:
