@@ -90,6 +90,7 @@ Sliver shared_edge_overlap(const Vec2& A1, const Vec2& A2, const Vec2& B1, const
 }
 
 void SliverBatch::clear() {
+  unfold();
   for (auto& v : u_) v.clear();
   for (auto& v : d_) v.clear();
   n_ = 0;
@@ -127,6 +128,38 @@ void SliverBatch::pack() {
   damp = db[0]; w = db[1]; inv_w = db[2]; ki1 = db[3]; ki2 = db[4]; dj1s = db[5]; dj1y = db[6]; dj2s = db[7];
   dj2y = db[8]; f0s = db[9]; f0y = db[10]; inv_f0sq = db[11]; h_max = db[12]; kappa = db[13];
 }
+
+void SliverBatch::fold(const std::vector<std::uint32_t>& beam, const BeamLanes& lanes) {
+  // As pack(): stride ≡ 64 bytes (mod 4 KiB); the doubles continue the page offsets of pack's 14.
+  const std::size_t su = (n_ + 32 + 1023) / 1024 * 1024 + 16, sd = (n_ + 16 + 511) / 512 * 512 + 8;
+  fbuf_u_.assign(su + 16, 0);
+  fbuf_d_.assign(sd * 7 + 8 * kD + 8, 0.0);
+  for (std::size_t e = 0; e < n_; ++e) fbuf_u_[e] = beam[e];
+  const std::vector<double>* src[7] = {&lanes.l0, &lanes.EA, &lanes.k, &lanes.half_EA_l0, &lanes.EA_l0, &lanes.e0x, &lanes.e0y};
+  const double* db[7];
+  for (std::size_t q = 0; q < 7; ++q) {
+    double* a = fbuf_d_.data() + 8 * kD + q * sd;
+    for (std::size_t e = 0; e < n_; ++e) a[e] = (*src[q])[beam[e]];
+    db[q] = a;
+  }
+  bslot = fbuf_u_.data();
+  l0 = db[0]; EA = db[1]; bk = db[2]; half_EA_l0 = db[3]; EA_l0 = db[4]; e0x = db[5]; e0y = db[6];
+}
+
+template <bool Damping, bool Friction, bool KV>
+void folded_batch_scalar(const SliverBatch& b, std::size_t begin, std::size_t end, const ContactParams& p,
+                         double min_area, SliverRun& run) {
+  run_folded<Damping, Friction, KV>(b, begin, end, p, min_area, run);
+}
+
+template void folded_batch_scalar<false, false, false>(const SliverBatch&, std::size_t, std::size_t, const ContactParams&, double, SliverRun&);
+template void folded_batch_scalar<false, false, true>(const SliverBatch&, std::size_t, std::size_t, const ContactParams&, double, SliverRun&);
+template void folded_batch_scalar<false, true, false>(const SliverBatch&, std::size_t, std::size_t, const ContactParams&, double, SliverRun&);
+template void folded_batch_scalar<false, true, true>(const SliverBatch&, std::size_t, std::size_t, const ContactParams&, double, SliverRun&);
+template void folded_batch_scalar<true, false, false>(const SliverBatch&, std::size_t, std::size_t, const ContactParams&, double, SliverRun&);
+template void folded_batch_scalar<true, false, true>(const SliverBatch&, std::size_t, std::size_t, const ContactParams&, double, SliverRun&);
+template void folded_batch_scalar<true, true, false>(const SliverBatch&, std::size_t, std::size_t, const ContactParams&, double, SliverRun&);
+template void folded_batch_scalar<true, true, true>(const SliverBatch&, std::size_t, std::size_t, const ContactParams&, double, SliverRun&);
 
 template <bool Damping, bool Friction>
 void sliver_batch_scalar(const SliverBatch& b, std::size_t begin, std::size_t end, const ContactParams& p,

@@ -93,10 +93,22 @@ struct SliverBatch {
   void pack();
   [[nodiscard]] std::size_t size() const { return n_; }
 
+  /// The folded form (folded_batch_*): entry e's beam, its place bslot[e] in the beams' pushes and
+  /// its constants (BeamLanes' arrays at that place; bk = BeamLanes::k). Set by fold() after pack(), for every entry.
+  const std::uint32_t* bslot = nullptr;
+  const double *l0 = nullptr, *EA = nullptr, *bk = nullptr, *half_EA_l0 = nullptr, *EA_l0 = nullptr, *e0x = nullptr,
+               *e0y = nullptr;
+  /// beam[e]: the place of entry e's beam in `lanes`.
+  void fold(const std::vector<std::uint32_t>& beam, const BeamLanes& lanes);
+  void unfold() { bslot = nullptr; }
+  [[nodiscard]] bool folded() const { return bslot != nullptr; }
+
  private:
   std::size_t n_ = 0;
   std::vector<std::uint32_t> u_[kU], ubuf_;
   std::vector<double> d_[kD], dbuf_;
+  std::vector<std::uint32_t> fbuf_u_;
+  std::vector<double> fbuf_d_;
 };
 
 /// Status of an entry after a batch: no contact, contact (push written), or a fallback (push
@@ -114,6 +126,12 @@ struct SliverRun {
   std::uint8_t* status = nullptr;
   double pe = 0.0, pd = 0.0, max_area = 0.0;
   std::uint64_t contacts = 0;
+  // The folded form only: the beams (for the lanes that take beam_force_e0), their pushes by beam
+  // place, the Kelvin–Voigt time, and the beams' energy and power sums in entry order.
+  const BeamSlot* beams = nullptr;
+  Push* beam_push = nullptr;
+  double eta = 0.0;
+  double u = 0.0, pb = 0.0;
 };
 
 /// Entries begin … end - 1. The three forms perform the same operations lane by lane
@@ -127,6 +145,20 @@ void sliver_batch_avx2(const SliverBatch& b, std::size_t begin, std::size_t end,
                        double min_area, SliverRun& run);
 template <bool Damping, bool Friction>
 void sliver_batch_avx512(const SliverBatch& b, std::size_t begin, std::size_t end, const ContactParams& p,
+                         double min_area, SliverRun& run);
+
+/// The folded form (SliverBatch::fold): the beams of entries begin … end - 1 and their slivers,
+/// one push each to run.beam_push (beam + sliver); the pair pushes are not written. Statuses and
+/// sums as the forms above, plus the beams' energies (run.u) and Kelvin–Voigt powers (run.pb).
+/// The three forms give the same bits.
+template <bool Damping, bool Friction, bool KV>
+void folded_batch_scalar(const SliverBatch& b, std::size_t begin, std::size_t end, const ContactParams& p,
+                         double min_area, SliverRun& run);
+template <bool Damping, bool Friction, bool KV>
+void folded_batch_avx2(const SliverBatch& b, std::size_t begin, std::size_t end, const ContactParams& p,
+                       double min_area, SliverRun& run);
+template <bool Damping, bool Friction, bool KV>
+void folded_batch_avx512(const SliverBatch& b, std::size_t begin, std::size_t end, const ContactParams& p,
                          double min_area, SliverRun& run);
 
 }  // namespace crackle::physics

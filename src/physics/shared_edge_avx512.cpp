@@ -96,6 +96,23 @@ template void sliver_batch_avx512<true, false>(const SliverBatch&, std::size_t, 
 template void sliver_batch_avx512<false, true>(const SliverBatch&, std::size_t, std::size_t, const ContactParams&, double, SliverRun&);
 template void sliver_batch_avx512<true, true>(const SliverBatch&, std::size_t, std::size_t, const ContactParams&, double, SliverRun&);
 
+template <bool Damping, bool Friction, bool KV>
+void folded_batch_avx512(const SliverBatch& b, std::size_t begin, std::size_t end, const ContactParams& p,
+                         double min_area, SliverRun& run) {
+  std::size_t e = two::run_folded<Damping, Friction, KV>(b, begin, end, p, min_area, run);
+  e = one::run_folded<Damping, Friction, KV>(b, e, end, p, min_area, run);
+  folded_batch_scalar<Damping, Friction, KV>(b, e, end, p, min_area, run);  // the tail: the same operations
+}
+
+template void folded_batch_avx512<false, false, false>(const SliverBatch&, std::size_t, std::size_t, const ContactParams&, double, SliverRun&);
+template void folded_batch_avx512<false, false, true>(const SliverBatch&, std::size_t, std::size_t, const ContactParams&, double, SliverRun&);
+template void folded_batch_avx512<false, true, false>(const SliverBatch&, std::size_t, std::size_t, const ContactParams&, double, SliverRun&);
+template void folded_batch_avx512<false, true, true>(const SliverBatch&, std::size_t, std::size_t, const ContactParams&, double, SliverRun&);
+template void folded_batch_avx512<true, false, false>(const SliverBatch&, std::size_t, std::size_t, const ContactParams&, double, SliverRun&);
+template void folded_batch_avx512<true, false, true>(const SliverBatch&, std::size_t, std::size_t, const ContactParams&, double, SliverRun&);
+template void folded_batch_avx512<true, true, false>(const SliverBatch&, std::size_t, std::size_t, const ContactParams&, double, SliverRun&);
+template void folded_batch_avx512<true, true, true>(const SliverBatch&, std::size_t, std::size_t, const ContactParams&, double, SliverRun&);
+
 #pragma GCC pop_options
 
 }  // namespace crackle::physics

@@ -373,6 +373,13 @@ class World {
   };
   std::vector<OtherPair> others_;
   std::vector<std::uint8_t> sliver_status_;  // per batch entry, written by the batch
+  // The batch folded into the beams (layout_sums, when every entry's beam is intact and beams and
+  // their phase are on): an entry's beam and sliver are computed together and pushed as one, to
+  // the beam's place; the entries' pair places are left out of the sums, and beams_range skips
+  // the folded beams (beam_folded_, per beam place). A fallback's exact push is added to its
+  // beam's after the contacts pass.
+  bool fold_ = false, fold_kv_ = false;
+  std::vector<std::uint8_t> beam_folded_;
   std::vector<std::int32_t> sep_edge_;  // per pair: last separating edge (find_separating_edge), -1: none
   // The forces pass. Per tile of grains: partial sums (beam energy and Kelvin–Voigt power,
   // contact powers and statistics), so that reductions do not depend on the thread count, and

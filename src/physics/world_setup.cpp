@@ -346,10 +346,49 @@ void World::layout_sums() {
     for (std::uint32_t e = p.j_start[g]; e < p.j_start[g + 1]; ++e) sum_order_.push_back(2 * (base + p.j_slot[e]) + 1);
     for (std::uint32_t e = p.i_start[g]; e < p.i_start[g + 1]; ++e) sum_order_.push_back(2 * (base + e));
   };
+  // The shared-edge batch folded into the beams: each entry's beam place (pairs and beams are
+  // both sorted by (i, j), i < j), or no folding when an entry's beam is not among the intact
+  // ones (after a break, until the next rebuild of the pairs relays the batch).
+  fold_ = false;
+  sliver_batch_.unfold();
+  beam_folded_.assign(nb, 0);
+  std::vector<std::uint8_t> pair_folded;
+  if (shared_edge_ && def_.effects.beams && beams_fn_ != nullptr && sliver_batch_.size() > 0 && beam_push_.laid_out()) {
+    std::vector<std::uint32_t> beam(sliver_batch_.size());
+    bool all = true;
+    for (std::size_t e = 0; e < sliver_batch_.size() && all; ++e) {
+      const Pair& pr = pairs_[sliver_batch_.slot[e]];
+      all = false;
+      for (std::uint32_t s = beam_push_.i_start[pr.i]; s < beam_push_.i_start[pr.i + 1]; ++s)
+        if (slot_[s].i == pr.i && slot_[s].j == pr.j) {
+          beam[e] = s;
+          all = true;
+        }
+    }
+    if (all) {
+      fold_ = true;
+      fold_kv_ = def_.effects.beam_damping;
+      sliver_batch_.fold(beam, lanes_);
+      pair_folded.assign(np, 0);
+      for (std::size_t e = 0; e < sliver_batch_.size(); ++e) {
+        beam_folded_[beam[e]] = 1;
+        pair_folded[sliver_batch_.slot[e]] = 1;
+      }
+    }
+  }
+  // Without folding every pair place is summed; with it the entries' are not (no push there).
+  auto append_pairs = [&](const Pushes& p, std::size_t g) {
+    if (!p.laid_out()) return;
+    const auto base = static_cast<std::uint32_t>(p.push - push_store_.data());
+    for (std::uint32_t e = p.j_start[g]; e < p.j_start[g + 1]; ++e)
+      if (!fold_ || pair_folded[p.j_slot[e]] == 0) sum_order_.push_back(2 * (base + p.j_slot[e]) + 1);
+    for (std::uint32_t e = p.i_start[g]; e < p.i_start[g + 1]; ++e)
+      if (!fold_ || pair_folded[e] == 0) sum_order_.push_back(2 * (base + e));
+  };
   first_partner_.resize(n_);
   for (std::size_t g = 0; g < n_; ++g) {
     append(beam_push_, g);
-    append(pair_push_, g);
+    append_pairs(pair_push_, g);
     sum_start_[g + 1] = static_cast<std::uint32_t>(sum_order_.size());
     first_partner_[g] = first_partner(g);
   }

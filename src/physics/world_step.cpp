@@ -260,10 +260,24 @@ void World::rebuild_neighbors() {
 template <bool KV>
 void World::beams_range(std::size_t s0, std::size_t s1, double& u, double& p) {
   const BeamBatch batch{slot_.data(), &lanes_, pos_.data(), vel_.data(), eta_, beam_push_.push};
-  if (avx2_)
-    beam_batch_avx2<KV>(batch, s0, s1, u, p);
-  else
-    beam_batch_scalar<KV>(batch, s0, s1, u, p);
+  auto run = [&](std::size_t a, std::size_t b) {
+    if (avx2_)
+      beam_batch_avx2<KV>(batch, a, b, u, p);
+    else
+      beam_batch_scalar<KV>(batch, a, b, u, p);
+  };
+  if (!fold_) {
+    run(s0, s1);
+    return;
+  }
+  // The folded beams are the contacts pass's (with their slivers): the runs of the others here.
+  for (std::size_t s = s0; s < s1;) {
+    while (s < s1 && beam_folded_[s] != 0) ++s;
+    std::size_t t = s;
+    while (t < s1 && beam_folded_[t] == 0) ++t;
+    if (t > s) run(s, t);
+    s = t;
+  }
 }
 
 template <bool Damping, bool Friction>
@@ -384,7 +398,29 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
     const std::size_t e0 = static_cast<std::size_t>(std::lower_bound(slots, slots_end, s0) - slots);
     const std::size_t e1 = static_cast<std::size_t>(std::lower_bound(slots, slots_end, s1) - slots);
     SliverRun run{pos_.data(), vel_.data(), verts_.front().data(), pair_push_.push, sliver_status_.data()};
-    if (avx512_)
+    if (fold_) {
+      // With the entries' beams (beams_range left them out), one push each to the beam's place.
+      run.beams = slot_.data();
+      run.beam_push = beam_push_.push;
+      run.eta = eta_;
+      if (fold_kv_) {
+        if (avx512_)
+          folded_batch_avx512<Damping, Friction, true>(sliver_batch_, e0, e1, grain_contact_, min_area_, run);
+        else if (avx2_)
+          folded_batch_avx2<Damping, Friction, true>(sliver_batch_, e0, e1, grain_contact_, min_area_, run);
+        else
+          folded_batch_scalar<Damping, Friction, true>(sliver_batch_, e0, e1, grain_contact_, min_area_, run);
+      } else {
+        if (avx512_)
+          folded_batch_avx512<Damping, Friction, false>(sliver_batch_, e0, e1, grain_contact_, min_area_, run);
+        else if (avx2_)
+          folded_batch_avx2<Damping, Friction, false>(sliver_batch_, e0, e1, grain_contact_, min_area_, run);
+        else
+          folded_batch_scalar<Damping, Friction, false>(sliver_batch_, e0, e1, grain_contact_, min_area_, run);
+      }
+      part.u += run.u;
+      part.p_beam += run.pb;
+    } else if (avx512_)
       sliver_batch_avx512<Damping, Friction>(sliver_batch_, e0, e1, grain_contact_, min_area_, run);
     else if (avx2_)
       sliver_batch_avx2<Damping, Friction>(sliver_batch_, e0, e1, grain_contact_, min_area_, run);
@@ -417,9 +453,20 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
       if (bxi[0] > bxj[2] || bxj[0] > bxi[2] || bxi[1] > bxj[3] || bxj[1] > bxi[3]) continue;
       generic(op.slot, op.i, op.j);
     }
-  } else {
-    for (std::size_t s = s0; s < s1; ++s) visit(s);
+    flush();
+    if (fold_) {
+      // A fallback's exact push (zeros when apart), which the sums do not read at the pair's
+      // place, onto its beam's, in entry order.
+      for (std::size_t e = e0; e < e1; ++e) {
+        if (sliver_status_[e] < kSliverFallback) continue;
+        const Push& q = pair_push_.push[slots[e]];
+        Push& b = beam_push_.push[sliver_batch_.bslot[e]];
+        b = Push{b.fx + q.fx, b.fy + q.fy, {b.m[0] + q.m[0], b.m[1] + q.m[1]}};
+      }
+    }
+    return;
   }
+  for (std::size_t s = s0; s < s1; ++s) visit(s);
   flush();
 }
 

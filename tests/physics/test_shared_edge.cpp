@@ -372,3 +372,119 @@ TEST(SharedEdge, TheBatchFormsAgreeBitForBitAndWithTheScalarModel) {
     ASSERT_EQ(o.run.contacts, ref.run.contacts) << form;
   }
 }
+
+// The folded form (the pair's beam and sliver from one gather, one push to the beam's place):
+// scalar, AVX2 and AVX-512 give the same bits, and each push is the beam law's (beam_force_e0)
+// plus the unfolded batch's sliver push, the statuses and contact sums the unfolded batch's.
+// Every fifth grain is turned by a whole turn: its beams need the angle wrap (the lanes that take
+// the scalar law) and its slivers fall back by the rotation bound.
+TEST(SharedEdge, TheFoldedFormsAgreeBitForBitAndWithBeamPlusSliver) {
+  const auto sp = specimen();
+  const auto pairs = certified_pairs(sp);
+  const std::size_t ng = sp.grains.size();
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<double> pos(3 * ng), vel(3 * ng), verts;
+  for (std::size_t g = 0; g < ng; ++g) {
+    pos[3 * g] = sp.grains[g].centroid.x() + 3e-3 * u(rng);
+    pos[3 * g + 1] = sp.grains[g].centroid.y() + 3e-3 * u(rng);
+    pos[3 * g + 2] = 3e-3 * u(rng) + (g % 5 == 0 ? 2.0 * 3.141592653589793 : 0.0);
+    for (int k = 0; k < 3; ++k) vel[3 * g + static_cast<std::size_t>(k)] = 1e-2 * u(rng);
+  }
+  std::vector<std::uint32_t> first(ng);
+  for (std::size_t g = 0; g < ng; ++g) {
+    first[g] = static_cast<std::uint32_t>(verts.size() / 2);
+    const double c = std::cos(pos[3 * g + 2]), s = std::sin(pos[3 * g + 2]);
+    for (const Vec2& l : sp.local_vertices(g)) {
+      verts.push_back(pos[3 * g] + c * l.x() - s * l.y());
+      verts.push_back(pos[3 * g + 1] + s * l.x() + c * l.y());
+    }
+  }
+  const physics::ContactParams cp{1.0, 0.1, 0.1, 0.3, 0.5};
+  physics::SliverBatch batch;
+  const std::size_t n = pairs.size();
+  // The beams in reverse entry order, so that the entry → beam place map is not the identity.
+  std::vector<physics::BeamSlot> beams(n);
+  std::vector<std::uint32_t> place(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Pair& p = pairs[k];
+    const std::uint32_t v[4] = {first[p.b->i] + p.chain.a[1], first[p.b->i] + p.chain.a[2], first[p.b->j] + p.chain.b[1],
+                                first[p.b->j] + p.chain.b[2]};
+    batch.add(static_cast<std::uint32_t>(k), p.b->i, p.b->j, v, physics::damping_scale(sp.grains[p.b->i].mass, sp.grains[p.b->j].mass, cp),
+              p.rest);
+    place[k] = static_cast<std::uint32_t>(n - 1 - k);
+    const double w = p.b->width;
+    beams[place[k]] = physics::BeamSlot{p.b->i, p.b->j, physics::BeamRest{p.b->l0, p.b->angle0, 50.0 * w, 50.0 * w * w * w / 12.0},
+                                        Vec2(std::cos(p.b->angle0), std::sin(p.b->angle0))};
+  }
+  batch.pack();
+  physics::BeamLanes lanes;
+  lanes.assign(beams);
+  struct Out {
+    std::vector<physics::Push> push, beam_push;
+    std::vector<std::uint8_t> status;
+    physics::SliverRun run;
+  };
+  const double eta = 0.7;
+  auto run = [&](int form, bool folded) {
+    Out o{std::vector<physics::Push>(n, physics::Push{7.0, 7.0, {7.0, 7.0}}), std::vector<physics::Push>(n, physics::Push{7.0, 7.0, {7.0, 7.0}}),
+          std::vector<std::uint8_t>(n, 9), {}};
+    o.run = physics::SliverRun{pos.data(), vel.data(), verts.data(), o.push.data(), o.status.data()};
+    o.run.beams = beams.data();
+    o.run.beam_push = o.beam_push.data();
+    o.run.eta = eta;
+    if (folded) batch.fold(place, lanes); else batch.unfold();
+    const std::size_t mid = n / 3;
+    for (const auto& [b, e] : {std::pair{std::size_t{0}, mid}, std::pair{mid, n}}) {
+      if (!folded) physics::sliver_batch_scalar<true, true>(batch, b, e, cp, 1e-10, o.run);
+      else if (form == 0) physics::folded_batch_scalar<true, true, true>(batch, b, e, cp, 1e-10, o.run);
+      else if (form == 1) physics::folded_batch_avx2<true, true, true>(batch, b, e, cp, 1e-10, o.run);
+      else physics::folded_batch_avx512<true, true, true>(batch, b, e, cp, 1e-10, o.run);
+    }
+    return o;
+  };
+  const Out apart = run(0, false), ref = run(0, true);
+  ASSERT_TRUE(batch.folded());
+  double usum = 0.0, psum = 0.0;
+  int wrapped = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const physics::BeamSlot& bs = beams[place[k]];
+    const std::uint32_t i = bs.i, j = bs.j;
+    const physics::BeamRates rates{{vel[3 * i], vel[3 * i + 1]}, {vel[3 * j], vel[3 * j + 1]}, vel[3 * i + 2], vel[3 * j + 2], eta};
+    const physics::BeamResult r = physics::beam_force_e0<true>({pos[3 * i], pos[3 * i + 1]}, {pos[3 * j], pos[3 * j + 1]},
+                                                               pos[3 * i + 2], pos[3 * j + 2], bs.rest, bs.e0, rates);
+    wrapped += std::abs(pos[3 * i + 2] - r.theta1) > 1.0 || std::abs(pos[3 * j + 2] - r.theta2) > 1.0;
+    usum += r.energy;
+    psum += r.power;
+    const physics::Push& q = ref.beam_push[place[k]];
+    const physics::Push& s = apart.push[k];
+    ASSERT_EQ(ref.status[k], apart.status[k]) << k;
+    ASSERT_EQ(q.fx, r.f_j.x() + s.fx) << k;
+    ASSERT_EQ(q.fy, r.f_j.y() + s.fy) << k;
+    ASSERT_EQ(q.m[0], r.m_i + s.m[0]) << k;
+    ASSERT_EQ(q.m[1], r.m_j + s.m[1]) << k;
+    ASSERT_EQ(ref.push[k].fx, 7.0) << k << ": the folded form writes no pair push";
+  }
+  EXPECT_GT(wrapped, static_cast<int>(n / 10));
+  EXPECT_EQ(ref.run.u, usum);
+  EXPECT_EQ(ref.run.pb, psum);
+  EXPECT_GT(ref.run.pb, 0.0);
+  ASSERT_EQ(std::memcmp(&ref.run.pe, &apart.run.pe, sizeof(double)), 0);
+  ASSERT_EQ(std::memcmp(&ref.run.pd, &apart.run.pd, sizeof(double)), 0);
+  EXPECT_EQ(ref.run.contacts, apart.run.contacts);
+  EXPECT_GT(ref.run.contacts, n / 4);
+  for (const int form : {1, 2}) {
+    if (form == 1 && !physics::have_avx2()) continue;
+    if (form == 2 && !physics::have_avx512()) continue;
+    const Out o = run(form, true);
+    for (std::size_t k = 0; k < n; ++k) {
+      ASSERT_EQ(o.status[k], ref.status[k]) << "form " << form << " entry " << k;
+      ASSERT_EQ(std::memcmp(&o.beam_push[k], &ref.beam_push[k], sizeof(physics::Push)), 0) << "form " << form << " place " << k;
+    }
+    for (const auto& [a, b] : {std::pair{&o.run.pe, &ref.run.pe}, std::pair{&o.run.pd, &ref.run.pd},
+                              std::pair{&o.run.u, &ref.run.u}, std::pair{&o.run.pb, &ref.run.pb}})
+      ASSERT_EQ(std::memcmp(a, b, sizeof(double)), 0) << form;
+    ASSERT_EQ(o.run.max_area, ref.run.max_area) << form;
+    ASSERT_EQ(o.run.contacts, ref.run.contacts) << form;
+  }
+}
