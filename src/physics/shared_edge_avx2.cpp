@@ -56,7 +56,7 @@ template <bool Damping, bool Friction, bool KV>
 void folded_batch_avx2(const SliverBatch& b, std::size_t begin, std::size_t end, const ContactParams& p,
                        double min_area, SliverRun& run) {
   const std::size_t e = run_folded<Damping, Friction, KV>(b, begin, end, p, min_area, run);
-  folded_batch_scalar<Damping, Friction, KV>(b, e, end, p, min_area, run);  // the tail: the same operations
+  run_folded_tail<Damping, Friction, KV>(b, e, end, p, min_area, run);  // the tail: the same operations
 }
 
 template void folded_batch_avx2<false, false, false>(const SliverBatch&, std::size_t, std::size_t, const ContactParams&, double, SliverRun&);

@@ -101,7 +101,7 @@ void folded_batch_avx512(const SliverBatch& b, std::size_t begin, std::size_t en
                          double min_area, SliverRun& run) {
   std::size_t e = two::run_folded<Damping, Friction, KV>(b, begin, end, p, min_area, run);
   e = one::run_folded<Damping, Friction, KV>(b, e, end, p, min_area, run);
-  folded_batch_scalar<Damping, Friction, KV>(b, e, end, p, min_area, run);  // the tail: the same operations
+  one::run_folded_tail<Damping, Friction, KV>(b, e, end, p, min_area, run);  // the tail: the same operations
 }
 
 template void folded_batch_avx512<false, false, false>(const SliverBatch&, std::size_t, std::size_t, const ContactParams&, double, SliverRun&);

@@ -100,7 +100,8 @@ std::size_t run_batch(const SliverBatch& B, std::size_t begin, std::size_t end, 
 template <bool Damping, bool Friction, bool KV>
 [[gnu::always_inline]] inline void folded_group(const SliverBatch& B, std::size_t e, const ContactParams& p,
                                                 double min_area, const SliverRun& run, Push* bpush,
-                                                std::uint8_t* status, BatchSums& sums, double& u, double& pb) {
+                                                std::uint8_t* status, BatchSums& sums, double& u, double& pb,
+                                                std::size_t count = kLanes) {
   const std::uint32_t* I = B.i3 + e;
   const std::uint32_t* J = B.j3 + e;
   const double* verts = run.verts;
@@ -211,7 +212,7 @@ template <bool Damping, bool Friction, bool KV>
   store_lanes(st, sel(o.fallback, sel(o.rot, splat(double{kSliverRotation}), splat(double{kSliverFallback})),
                       sel(o.contact, splat(double{kSliverContact}), splat(double{kSliverNone}))));
   const std::uint32_t* bslot = B.bslot + e;
-  for (std::size_t l = 0; l < kLanes; ++l) {
+  for (std::size_t l = 0; l < count; ++l) {
     if (good[l] != 0.0) [[likely]] {
       bpush[bslot[l]] = Push{fx[l], fy[l], {ti[l], tj[l]}};
       u += en[l];
@@ -260,5 +261,23 @@ std::size_t run_folded(const SliverBatch& B, std::size_t begin, std::size_t end,
   run.u = u;
   run.pb = pb;
   return e;
+}
+
+/// The last end - e < kLanes entries as one group whose lanes past `end` compute whatever the
+/// arrays hold there (the next entries, or the padding past the last: pack() and fold() leave room
+/// for a whole vector) and are dropped. Lane by lane the same operations: the same bits.
+template <bool Damping, bool Friction, bool KV>
+void run_folded_tail(const SliverBatch& B, std::size_t e, std::size_t end, const ContactParams& p, double min_area,
+                     SliverRun& run) {
+  if (e >= end) return;
+  BatchSums sums{run.pe, run.pd, run.max_area, run.contacts};
+  double u = run.u, pb = run.pb;
+  folded_group<Damping, Friction, KV>(B, e, p, min_area, run, run.beam_push, run.status, sums, u, pb, end - e);
+  run.pe = sums.pe;
+  run.pd = sums.pd;
+  run.max_area = sums.max_area;
+  run.contacts = sums.contacts;
+  run.u = u;
+  run.pb = pb;
 }
 // NOLINTEND
