@@ -129,11 +129,11 @@ void SliverBatch::pack() {
   dj2y = db[8]; f0s = db[9]; f0y = db[10]; inv_f0sq = db[11]; h_max = db[12]; kappa = db[13];
 }
 
-void SliverBatch::fold(const std::vector<std::uint32_t>& beam, const BeamLanes& lanes, const double* local) {
+void SliverBatch::fold(const std::vector<std::uint32_t>& beam, const BeamLanes& lanes) {
   // As pack(): stride ≡ 64 bytes (mod 4 KiB); the doubles continue the page offsets of pack's 14.
   const std::size_t su = (n_ + 32 + 1023) / 1024 * 1024 + 16, sd = (n_ + 16 + 511) / 512 * 512 + 8;
   fbuf_u_.assign(su + 16, 0);
-  fbuf_d_.assign(sd * 15 + 8 * kD + 8, 0.0);
+  fbuf_d_.assign(sd * 7 + 8 * kD + 8, 0.0);
   for (std::size_t e = 0; e < n_; ++e) fbuf_u_[e] = beam[e];
   const std::vector<double>* src[7] = {&lanes.l0, &lanes.EA, &lanes.k, &lanes.half_EA_l0, &lanes.EA_l0, &lanes.e0x, &lanes.e0y};
   const double* db[7];
@@ -142,13 +142,6 @@ void SliverBatch::fold(const std::vector<std::uint32_t>& beam, const BeamLanes& 
     for (std::size_t e = 0; e < n_; ++e) a[e] = (*src[q])[beam[e]];
     db[q] = a;
   }
-  const std::uint32_t* off[4] = {va1, va2, vb1, vb2};
-  double* lc[8];
-  for (std::size_t q = 0; q < 8; ++q) {
-    lc[q] = fbuf_d_.data() + 8 * kD + (7 + q) * sd;
-    for (std::size_t e = 0; e < n_; ++e) lc[q][e] = local[off[q / 2][e] + q % 2];
-  }
-  la1x = lc[0]; la1y = lc[1]; la2x = lc[2]; la2y = lc[3]; lb1x = lc[4]; lb1y = lc[5]; lb2x = lc[6]; lb2y = lc[7];
   bslot = fbuf_u_.data();
   l0 = db[0]; EA = db[1]; bk = db[2]; half_EA_l0 = db[3]; EA_l0 = db[4]; e0x = db[5]; e0y = db[6];
 }

@@ -98,14 +98,8 @@ struct SliverBatch {
   const std::uint32_t* bslot = nullptr;
   const double *l0 = nullptr, *EA = nullptr, *bk = nullptr, *half_EA_l0 = nullptr, *EA_l0 = nullptr, *e0x = nullptr,
                *e0y = nullptr;
-  /// The grains' local (rest-frame) coordinates of A1, A2 (P_i) and B1, B2 (P_j): the folded form
-  /// forms the four vertices from the grains' poses as the vertex phase does (the same bits)
-  /// instead of gathering them.
-  const double *la1x = nullptr, *la1y = nullptr, *la2x = nullptr, *la2y = nullptr, *lb1x = nullptr, *lb1y = nullptr,
-               *lb2x = nullptr, *lb2y = nullptr;
-  /// beam[e]: the place of entry e's beam in `lanes`; local: the grains' local vertices (x, y per
-  /// vertex, indexed as the world vertex array).
-  void fold(const std::vector<std::uint32_t>& beam, const BeamLanes& lanes, const double* local);
+  /// beam[e]: the place of entry e's beam in `lanes`.
+  void fold(const std::vector<std::uint32_t>& beam, const BeamLanes& lanes);
   void unfold() { bslot = nullptr; }
   [[nodiscard]] bool folded() const { return bslot != nullptr; }
 
@@ -136,7 +130,6 @@ struct SliverRun {
   // place, the Kelvin–Voigt time, and the beams' energy and power sums in entry order.
   const BeamSlot* beams = nullptr;
   Push* beam_push = nullptr;
-  const double* cs = nullptr;  ///< per grain cos φ, sin φ (3 per grain), as the vertices were formed
   double eta = 0.0;
   double u = 0.0, pb = 0.0;
 };

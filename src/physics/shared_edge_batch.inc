@@ -104,27 +104,17 @@ template <bool Damping, bool Friction, bool KV>
                                                 std::size_t count = kLanes) {
   const std::uint32_t* I = B.i3 + e;
   const std::uint32_t* J = B.j3 + e;
+  const double* verts = run.verts;
   const V zero = splat(0.0);
-  SliverBodies bodies;
-  bodies.rix = gather(run.pos + 0, I);
-  bodies.riy = gather(run.pos + 1, I);
-  bodies.rjx = gather(run.pos + 0, J);
-  bodies.rjy = gather(run.pos + 1, J);
-  // The shared-edge vertices as phase_vertices forms them: R + (c l_x − s l_y, s l_x + c l_y).
-  const V ci = gather(run.cs + 0, I), si = gather(run.cs + 1, I), cj = gather(run.cs + 0, J), sj = gather(run.cs + 1, J);
   SliverIn in;
-  {
-    const V a1x = loadu(B.la1x + e), a1y = loadu(B.la1y + e), a2x = loadu(B.la2x + e), a2y = loadu(B.la2y + e);
-    const V b1x = loadu(B.lb1x + e), b1y = loadu(B.lb1y + e), b2x = loadu(B.lb2x + e), b2y = loadu(B.lb2y + e);
-    in.a1x = bodies.rix + (ci * a1x - si * a1y);
-    in.a1y = bodies.riy + (si * a1x + ci * a1y);
-    in.a2x = bodies.rix + (ci * a2x - si * a2y);
-    in.a2y = bodies.riy + (si * a2x + ci * a2y);
-    in.b1x = bodies.rjx + (cj * b1x - sj * b1y);
-    in.b1y = bodies.rjy + (sj * b1x + cj * b1y);
-    in.b2x = bodies.rjx + (cj * b2x - sj * b2y);
-    in.b2y = bodies.rjy + (sj * b2x + cj * b2y);
-  }
+  in.a1x = gather(verts + 0, B.va1 + e);
+  in.a1y = gather(verts + 1, B.va1 + e);
+  in.a2x = gather(verts + 0, B.va2 + e);
+  in.a2y = gather(verts + 1, B.va2 + e);
+  in.b1x = gather(verts + 0, B.vb1 + e);
+  in.b1y = gather(verts + 1, B.vb1 + e);
+  in.b2x = gather(verts + 0, B.vb2 + e);
+  in.b2y = gather(verts + 1, B.vb2 + e);
   const V phi_i = gather(run.pos + 2, I), phi_j = gather(run.pos + 2, J);
   in.dphi = phi_i - phi_j;
   in.w = loadu(B.w + e);
@@ -141,6 +131,11 @@ template <bool Damping, bool Friction, bool KV>
   in.h_max = loadu(B.h_max + e);
   in.kappa = loadu(B.kappa + e);
   const SliverOut o = sliver_core(in, min_area);
+  SliverBodies bodies;
+  bodies.rix = gather(run.pos + 0, I);
+  bodies.riy = gather(run.pos + 1, I);
+  bodies.rjx = gather(run.pos + 0, J);
+  bodies.rjy = gather(run.pos + 1, J);
   bodies.vix = gather(run.vel + 0, I);
   bodies.viy = gather(run.vel + 1, I);
   bodies.wi = gather(run.vel + 2, I);

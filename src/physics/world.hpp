@@ -288,7 +288,6 @@ class World {
   std::vector<Vec2> verts_;
   std::vector<std::uint32_t> first_vertex_, n_vertices_;
   std::vector<double> box_;
-  std::vector<double> cs_;  // per grain: cos φ, sin φ of phase_vertices (3 per grain, as pos_)
 
   // beams. Cold, by beam id: end grains, rest state, rest direction, broken flag.
   std::vector<std::uint32_t> bi_, bj_;

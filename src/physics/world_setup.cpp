@@ -145,7 +145,6 @@ World::World(const model::Specimen& sp, const scene::SceneDef& def) : sp_(sp), d
   first_vertex_.resize(n_);
   n_vertices_.resize(n_);
   box_.assign(4 * n_, 0.0);
-  cs_.assign(3 * n_, 0.0);
   for (std::size_t g = 0; g < n_; ++g) {
     first_vertex_[g] = sp.grains[g].first_vertex;
     n_vertices_[g] = sp.grains[g].n_vertices;
@@ -369,7 +368,7 @@ void World::layout_sums() {
     if (all) {
       fold_ = true;
       fold_kv_ = def_.effects.beam_damping;
-      sliver_batch_.fold(beam, lanes_, &sp_.vertices.front().x());
+      sliver_batch_.fold(beam, lanes_);
       pair_folded.assign(np, 0);
       for (std::size_t e = 0; e < sliver_batch_.size(); ++e) {
         beam_folded_[beam[e]] = 1;

@@ -116,8 +116,6 @@ void World::phase_vertices() {
   for (std::size_t g = 0; g < n_; ++g) {
     double s, c;
     small_sincos(pos_[3 * g + 2], s, c);
-    cs_[3 * g] = c;
-    cs_[3 * g + 1] = s;
     const double X = pos_[3 * g], Y = pos_[3 * g + 1];
     const std::size_t first = first_vertex_[g], nv = n_vertices_[g];
     const Vec2* local = local_all + first;
@@ -405,7 +403,6 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
       run.beams = slot_.data();
       run.beam_push = beam_push_.push;
       run.eta = eta_;
-      run.cs = cs_.data();
       if (fold_kv_) {
         if (avx512_)
           folded_batch_avx512<Damping, Friction, true>(sliver_batch_, e0, e1, grain_contact_, min_area_, run);

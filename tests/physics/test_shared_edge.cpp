@@ -391,20 +391,13 @@ TEST(SharedEdge, TheFoldedFormsAgreeBitForBitAndWithBeamPlusSliver) {
     pos[3 * g + 2] = 3e-3 * u(rng) + (g % 5 == 0 ? 2.0 * 3.141592653589793 : 0.0);
     for (int k = 0; k < 3; ++k) vel[3 * g + static_cast<std::size_t>(k)] = 1e-2 * u(rng);
   }
-  // The vertices as the World's vertex phase forms them from cos φ, sin φ (cs, 3 per grain), which
-  // the folded form takes instead of the vertices, with the local vertices.
   std::vector<std::uint32_t> first(ng);
-  std::vector<double> cs(3 * ng), local;
   for (std::size_t g = 0; g < ng; ++g) {
     first[g] = static_cast<std::uint32_t>(verts.size() / 2);
     const double c = std::cos(pos[3 * g + 2]), s = std::sin(pos[3 * g + 2]);
-    cs[3 * g] = c;
-    cs[3 * g + 1] = s;
     for (const Vec2& l : sp.local_vertices(g)) {
-      verts.push_back(pos[3 * g] + (c * l.x() - s * l.y()));
-      verts.push_back(pos[3 * g + 1] + (s * l.x() + c * l.y()));
-      local.push_back(l.x());
-      local.push_back(l.y());
+      verts.push_back(pos[3 * g] + c * l.x() - s * l.y());
+      verts.push_back(pos[3 * g + 1] + s * l.x() + c * l.y());
     }
   }
   const physics::ContactParams cp{1.0, 0.1, 0.1, 0.3, 0.5};
@@ -440,8 +433,7 @@ TEST(SharedEdge, TheFoldedFormsAgreeBitForBitAndWithBeamPlusSliver) {
     o.run.beams = beams.data();
     o.run.beam_push = o.beam_push.data();
     o.run.eta = eta;
-    o.run.cs = cs.data();
-    if (folded) batch.fold(place, lanes, local.data()); else batch.unfold();
+    if (folded) batch.fold(place, lanes); else batch.unfold();
     const std::size_t mid = n / 3;
     for (const auto& [b, e] : {std::pair{std::size_t{0}, mid}, std::pair{mid, n}}) {
       if (!folded) physics::sliver_batch_scalar<true, true>(batch, b, e, cp, 1e-10, o.run);
