@@ -255,6 +255,12 @@ def main(argv):
         for k in o:
             if k not in order:
                 order.append(k)
+    # Rows of one published number together (a size can add rows the others lack, e.g. the paper
+    # size's m = 2 for V11): a stable sort by the number, V6 before V6a.
+    def vkey(k):
+        digits = "".join(c for c in k[0] if c.isdigit())
+        return (int(digits) if digits else 999, k[0])
+    order.sort(key=vkey)
     lines = []
     head = "| # | quantity | paper | " + " | ".join(lab for lab, _, _, _ in sizes)
     if second:
