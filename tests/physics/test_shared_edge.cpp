@@ -272,25 +272,27 @@ TEST(SharedEdge, FallsBackExactlyAtItsBounds) {
   EXPECT_GT(thick_flips, static_cast<int>(pairs.size() / 4));
 }
 
-// The World's batch (physics/shared_edge_batch.inc) against the scalar function the tests above
-// check: on random motions of every certified pair, the scalar, AVX2 and AVX-512 forms give the
-// same bits (pushes, statuses, sums), and their pushes are contact_force's at shared_edge_overlap's
-// sliver to round-off (the two evaluate the same force law in a different order of operations).
-TEST(SharedEdge, TheBatchFormsAgreeBitForBitAndWithTheScalarModel) {
-  const auto sp = specimen();
-  const auto pairs = certified_pairs(sp);
+namespace {
+
+/// One random state of all grains of sp, as the batch tests drive it: small rigid motions and
+/// velocities (in that order from the seeded stream, per grain), every turn_every-th grain
+/// (from grain 0; 0 = none) also turned by a whole turn, and the vertices at that state.
+struct GrainState {
+  std::vector<double> pos, vel, verts;
+  std::vector<std::uint32_t> first;  ///< each grain's first vertex in verts
+};
+GrainState random_state(const model::Specimen& sp, std::uint64_t seed, std::size_t turn_every = 0) {
   const std::size_t ng = sp.grains.size();
-  std::mt19937_64 rng(99);
+  std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  // One random state of all grains: small rigid motions and velocities.
-  std::vector<double> pos(3 * ng), vel(3 * ng), verts;
+  GrainState st{std::vector<double>(3 * ng), std::vector<double>(3 * ng), {}, std::vector<std::uint32_t>(ng)};
+  auto& [pos, vel, verts, first] = st;
   for (std::size_t g = 0; g < ng; ++g) {
     pos[3 * g] = sp.grains[g].centroid.x() + 3e-3 * u(rng);
     pos[3 * g + 1] = sp.grains[g].centroid.y() + 3e-3 * u(rng);
-    pos[3 * g + 2] = 3e-3 * u(rng);
+    pos[3 * g + 2] = 3e-3 * u(rng) + (turn_every > 0 && g % turn_every == 0 ? 2.0 * 3.141592653589793 : 0.0);
     for (int k = 0; k < 3; ++k) vel[3 * g + static_cast<std::size_t>(k)] = 1e-2 * u(rng);
   }
-  std::vector<std::uint32_t> first(ng);
   for (std::size_t g = 0; g < ng; ++g) {
     first[g] = static_cast<std::uint32_t>(verts.size() / 2);
     const double c = std::cos(pos[3 * g + 2]), s = std::sin(pos[3 * g + 2]);
@@ -299,14 +301,34 @@ TEST(SharedEdge, TheBatchFormsAgreeBitForBitAndWithTheScalarModel) {
       verts.push_back(pos[3 * g + 1] + s * l.x() + c * l.y());
     }
   }
+  return st;
+}
+
+/// Adds pair p as entry k of batch, its four shared-edge vertices taken from st's vertex array.
+void add_pair(physics::SliverBatch& batch, std::uint32_t k, const Pair& p, const GrainState& st,
+              const model::Specimen& sp, const physics::ContactParams& cp) {
+  const auto& first = st.first;
+  const std::uint32_t v[4] = {first[p.b->i] + p.chain.a[1], first[p.b->i] + p.chain.a[2], first[p.b->j] + p.chain.b[1],
+                              first[p.b->j] + p.chain.b[2]};
+  batch.add(k, p.b->i, p.b->j, v, physics::damping_scale(sp.grains[p.b->i].mass, sp.grains[p.b->j].mass, cp), p.rest);
+}
+
+}  // namespace
+
+// The World's batch (physics/shared_edge_batch.inc) against the scalar function the tests above
+// check: on random motions of every certified pair, the scalar, AVX2 and AVX-512 forms give the
+// same bits (pushes, statuses, sums), and their pushes are contact_force's at shared_edge_overlap's
+// sliver to round-off (the two evaluate the same force law in a different order of operations).
+TEST(SharedEdge, TheBatchFormsAgreeBitForBitAndWithTheScalarModel) {
+  const auto sp = specimen();
+  const auto pairs = certified_pairs(sp);
+  const GrainState st = random_state(sp, 99);
+  const auto& [pos, vel, verts, first] = st;
   const physics::ContactParams cp{1.0, 0.1, 0.1, 0.3, 0.5};
   physics::SliverBatch batch;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const Pair& p = pairs[k];
-    const std::uint32_t v[4] = {first[p.b->i] + p.chain.a[1], first[p.b->i] + p.chain.a[2], first[p.b->j] + p.chain.b[1],
-                                first[p.b->j] + p.chain.b[2]};
-    batch.add(static_cast<std::uint32_t>(k), p.b->i, p.b->j, v, physics::damping_scale(sp.grains[p.b->i].mass, sp.grains[p.b->j].mass, cp),
-              p.rest);
+    add_pair(batch, static_cast<std::uint32_t>(k), p, st, sp, cp);
   }
   batch.pack();
   const std::size_t n = batch.size();
@@ -381,25 +403,8 @@ TEST(SharedEdge, TheBatchFormsAgreeBitForBitAndWithTheScalarModel) {
 TEST(SharedEdge, TheFoldedFormsAgreeBitForBitAndWithBeamPlusSliver) {
   const auto sp = specimen();
   const auto pairs = certified_pairs(sp);
-  const std::size_t ng = sp.grains.size();
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::vector<double> pos(3 * ng), vel(3 * ng), verts;
-  for (std::size_t g = 0; g < ng; ++g) {
-    pos[3 * g] = sp.grains[g].centroid.x() + 3e-3 * u(rng);
-    pos[3 * g + 1] = sp.grains[g].centroid.y() + 3e-3 * u(rng);
-    pos[3 * g + 2] = 3e-3 * u(rng) + (g % 5 == 0 ? 2.0 * 3.141592653589793 : 0.0);
-    for (int k = 0; k < 3; ++k) vel[3 * g + static_cast<std::size_t>(k)] = 1e-2 * u(rng);
-  }
-  std::vector<std::uint32_t> first(ng);
-  for (std::size_t g = 0; g < ng; ++g) {
-    first[g] = static_cast<std::uint32_t>(verts.size() / 2);
-    const double c = std::cos(pos[3 * g + 2]), s = std::sin(pos[3 * g + 2]);
-    for (const Vec2& l : sp.local_vertices(g)) {
-      verts.push_back(pos[3 * g] + c * l.x() - s * l.y());
-      verts.push_back(pos[3 * g + 1] + s * l.x() + c * l.y());
-    }
-  }
+  const GrainState st = random_state(sp, 7, 5);
+  const auto& [pos, vel, verts, first] = st;
   const physics::ContactParams cp{1.0, 0.1, 0.1, 0.3, 0.5};
   physics::SliverBatch batch;
   const std::size_t n = pairs.size();
@@ -408,10 +413,7 @@ TEST(SharedEdge, TheFoldedFormsAgreeBitForBitAndWithBeamPlusSliver) {
   std::vector<std::uint32_t> place(n);
   for (std::size_t k = 0; k < n; ++k) {
     const Pair& p = pairs[k];
-    const std::uint32_t v[4] = {first[p.b->i] + p.chain.a[1], first[p.b->i] + p.chain.a[2], first[p.b->j] + p.chain.b[1],
-                                first[p.b->j] + p.chain.b[2]};
-    batch.add(static_cast<std::uint32_t>(k), p.b->i, p.b->j, v, physics::damping_scale(sp.grains[p.b->i].mass, sp.grains[p.b->j].mass, cp),
-              p.rest);
+    add_pair(batch, static_cast<std::uint32_t>(k), p, st, sp, cp);
     place[k] = static_cast<std::uint32_t>(n - 1 - k);
     const double w = p.b->width;
     beams[place[k]] = physics::BeamSlot{p.b->i, p.b->j, physics::BeamRest{p.b->l0, p.b->angle0, 50.0 * w, 50.0 * w * w * w / 12.0},
