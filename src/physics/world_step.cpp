@@ -13,6 +13,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <type_traits>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -403,21 +404,20 @@ void World::contacts_range(std::size_t s0, std::size_t s1, TileSums& part) {
       run.beams = slot_.data();
       run.beam_push = beam_push_.push;
       run.eta = eta_;
-      if (fold_kv_) {
+      // One ISA dispatch for both values of the beams' Kelvin–Voigt switch (a template argument).
+      auto folded = [&](auto kv) {
+        constexpr bool KV = decltype(kv)::value;
         if (avx512_)
-          folded_batch_avx512<Damping, Friction, true>(sliver_batch_, e0, e1, grain_contact_, min_area_, run);
+          folded_batch_avx512<Damping, Friction, KV>(sliver_batch_, e0, e1, grain_contact_, min_area_, run);
         else if (avx2_)
-          folded_batch_avx2<Damping, Friction, true>(sliver_batch_, e0, e1, grain_contact_, min_area_, run);
+          folded_batch_avx2<Damping, Friction, KV>(sliver_batch_, e0, e1, grain_contact_, min_area_, run);
         else
-          folded_batch_scalar<Damping, Friction, true>(sliver_batch_, e0, e1, grain_contact_, min_area_, run);
-      } else {
-        if (avx512_)
-          folded_batch_avx512<Damping, Friction, false>(sliver_batch_, e0, e1, grain_contact_, min_area_, run);
-        else if (avx2_)
-          folded_batch_avx2<Damping, Friction, false>(sliver_batch_, e0, e1, grain_contact_, min_area_, run);
-        else
-          folded_batch_scalar<Damping, Friction, false>(sliver_batch_, e0, e1, grain_contact_, min_area_, run);
-      }
+          folded_batch_scalar<Damping, Friction, KV>(sliver_batch_, e0, e1, grain_contact_, min_area_, run);
+      };
+      if (fold_kv_)
+        folded(std::true_type{});
+      else
+        folded(std::false_type{});
       part.u += run.u;
       part.p_beam += run.pb;
     } else if (avx512_)
