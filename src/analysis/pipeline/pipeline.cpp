@@ -61,6 +61,14 @@ struct Output {
   }
 };
 
+/// The fitted f(x) = a x^−τ e^−(x/b)^δ of a power law × stretched exponential record, times
+/// factor (the figure curves of every such fit).
+std::function<double(double)> stretched_cutoff(const FitRecord& f, double factor = 1.0) {
+  return [t = f.value("tau"), b = f.value("b"), d = f.value("delta"), a = f.value("a"), factor](double x) {
+    return factor * a * std::pow(x, -t) * std::exp(-std::pow(x / b, d));
+  };
+}
+
 /// σ of one run's D for the D(m) fit: the run-to-run standard deviation within its m, floored at
 /// one beam (1/N) so a single run or identical runs do not get infinite weight. Fitting the
 /// per-run values with this σ gives the same (B, A, μ) as fitting the per-m means with σ/√M, and
@@ -115,18 +123,14 @@ struct Analysis {
       auto& f = add(make_fit(meta("burst_size", "powerlaw_stretched_cutoff", "mle"), {"tau", "b", "delta", "a"}, S,
                              [=](const Strata& s) { return cutoff_vec(an::fit_cutoff_int(pooled<std::int64_t>(s, sizes), 1, N)); },
                              opt, threads));
-      out.curves.add(f, int_grid(1, N), [t = f.value("tau"), b = f.value("b"), d = f.value("delta"), a = f.value("a")](double k) {
-        return a * std::pow(k, -t) * std::exp(-std::pow(k / b, d));
-      }, 1.0);
+      out.curves.add(f, int_grid(1, N), stretched_cutoff(f), 1.0);
       FitRecord l = make_fit(meta("burst_size", "powerlaw_stretched_cutoff", "lsq_logbins"), {"tau", "b", "delta", "a"}, S,
                              [=, this](const Strata& s) {
                                return cutoff_vec(an::fit_cutoff_logbins(an::log_bins_int(pooled<std::int64_t>(s, sizes), opt.bins_per_decade, 1, N)));
                              },
                              nob, threads);
       auto& lr = add(std::move(l));
-      out.curves.add(lr, log_grid(1.0, static_cast<double>(N)), [t = lr.value("tau"), b = lr.value("b"), d = lr.value("delta"), a = lr.value("a")](double k) {
-        return a * std::pow(k, -t) * std::exp(-std::pow(k / b, d));
-      }, 1.0);
+      out.curves.add(lr, log_grid(1.0, static_cast<double>(N)), stretched_cutoff(lr), 1.0);
     }
 
     // Quasi-static avalanches (breaks per load advance, no time window, docs/analysis.md): the
@@ -141,9 +145,7 @@ struct Analysis {
                                opt, threads));
         f.extra["single_fraction"] = static_cast<double>(std::count(x.begin(), x.end(), std::int64_t{1})) / static_cast<double>(x.size());
         f.extra["mean_size"] = mean_int(x);
-        out.curves.add(f, int_grid(1, N), [t = f.value("tau"), b = f.value("b"), d = f.value("delta"), a = f.value("a")](double k) {
-          return a * std::pow(k, -t) * std::exp(-std::pow(k / b, d));
-        }, 1.0);
+        out.curves.add(f, int_grid(1, N), stretched_cutoff(f), 1.0);
       }
     }
 
@@ -336,9 +338,7 @@ struct Analysis {
     f.extra["T_lo"] = tlo;
     f.extra["fraction_above_T_min"] = jnum(frac);
     // The pdf is normalised on T ≥ T_min; the histograms on all T: scale by the fraction above.
-    out.curves.add(f, log_grid(tmin, tmax), [t = f.value("tau"), b = f.value("b"), d = f.value("delta"), a = f.value("a"), frac](double x) {
-      return frac * a * std::pow(x, -t) * std::exp(-std::pow(x / b, d));
-    }, 1.0);
+    out.curves.add(f, log_grid(tmin, tmax), stretched_cutoff(f, frac), 1.0);
     auto& g = add(make_fit(mk("gamma_truncated", "mle"), {"k", "theta"}, S,
                            [=](const Strata& s) {
                              const auto c = an::fit_gamma_truncated(pooled<double>(s, wt), tmin);
@@ -394,9 +394,7 @@ struct Analysis {
                                                         static_cast<double>(c.n), c.log_likelihood};
                            },
                            nob, threads));
-    out.curves.add(l, log_grid(tmin, tmax), [t = l.value("tau"), b = l.value("b"), d = l.value("delta"), a = l.value("a")](double x) {
-      return a * std::pow(x, -t) * std::exp(-std::pow(x / b, d));
-    }, 1.0);
+    out.curves.add(l, log_grid(tmin, tmax), stretched_cutoff(l), 1.0);
   }
 
   // ---- across the m of one limit
